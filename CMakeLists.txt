@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.22)
+project(dragdem VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(DRAGDEM_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+option(DRAGDEM_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(DRAGDEM_WERROR "Treat warnings as errors" OFF)
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(fmt REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(ZLIB REQUIRED)
+
+# Warnings and floating-point rules for our own targets only (no global flags).
+# -ffp-contract=off: no fused multiply-add, so results match LAMMPS's Debian
+# build bit for bit and do not depend on -march.
+add_library(dragdem_options INTERFACE)
+target_compile_options(dragdem_options INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  -ffp-contract=off -fno-fast-math
+  $<$<BOOL:${DRAGDEM_WERROR}>:-Werror>)
+
+# Each layer in src/ is its own static library dragdem_<layer> that links only
+# the layers below it, so the build enforces the one-way data flow.
+# `dragdem` is everything together.
+add_subdirectory(src)
+
+add_executable(dragdem_cli apps/dragdem/main.cpp)
+set_target_properties(dragdem_cli PROPERTIES OUTPUT_NAME dragdem)
+target_link_libraries(dragdem_cli PRIVATE dragdem_run dragdem_options CLI11::CLI11)
+
+if(DRAGDEM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DRAGDEM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

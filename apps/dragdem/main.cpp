@@ -1,0 +1,143 @@
+// The dragdem command line: prepare a bed, run a drag, import a LAMMPS data
+// file. Library errors arrive as exceptions and leave here as a message and
+// a non-zero exit code (1: bad input, 2: the simulation failed).
+#include <omp.h>
+
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "CLI/CLI.hpp"
+#include "config/config.hpp"
+#include "core/error.hpp"
+#include "fmt/format.h"
+#include "io/checkpoint.hpp"
+#include "run/drag_run.hpp"
+
+namespace fs = std::filesystem;
+using namespace dragdem;
+
+namespace {
+
+struct Common {
+  std::string config;
+  std::vector<std::string> sets;
+  int threads = -1;
+  bool quiet = false;
+};
+
+void add_common(CLI::App* app, Common& c) {
+  app->add_option("config", c.config, "configuration file (TOML); see examples/demo.toml")->required()->check(CLI::ExistingFile);
+  app->add_option("--set", c.sets, "override one key, e.g. --set intruder.velocity=5 (repeatable)");
+  app->add_option("-j,--threads", c.threads, "OpenMP threads (default: run.threads, 0 = all cores)");
+  app->add_flag("-q,--quiet", c.quiet, "no progress lines");
+}
+
+config::Config load(const Common& c) {
+  auto cfg = config::load_config(c.config);
+  for (const auto& s : c.sets) config::apply_override(cfg, s);
+  if (c.threads >= 0) cfg.run.threads = c.threads;
+  return cfg;
+}
+
+void print_summary(const nlohmann::json& s, const std::string& dir) {
+  const auto& m = s.at("means");
+  const auto& ss = s.at("steady_state");
+  fmt::print("\n{} {} at v = {}, mu = {}, depth h = {:.2f}: {} steps, {:.1f} ns per grain-step ({} threads)\n",
+             s.at("name").get<std::string>(), s.at("shape").get<std::string>(), s.at("velocity").get<double>(),
+             s.at("mu").get<double>(), s.at("depth").get<double>(), s.at("steps").get<long>(),
+             s.at("ns_per_grain_step").get<double>(), s.at("threads").get<int>());
+  if (!m.contains("F_D")) {
+    fmt::print("no statistics: {}\n", ss.value("reason", "run too short"));
+    return;
+  }
+  fmt::print("steady state: t = {:.3g} .. {:.3g}{}\n", ss.at("start_time").get<double>(),
+             ss.at("end_time").get<double>(),
+             ss.at("reached").get<bool>() ? "" : "  (WARNING: not reached; the means below include the transient)");
+  auto line = [&](const char* name, const char* key) {
+    fmt::print("  {:<12} {:>10.4g} ± {:.2g}\n", name, m.at(key).at("mean").get<double>(),
+               m.at(key).at("stderr").get<double>());
+  };
+  line("drag F_D", "F_D");
+  line("lift F_L", "F_L");
+  line("contacts N", "N");
+  fmt::print("(mean ± standard error from block averaging; forces in rho g d^2)\n");
+  fmt::print("outputs in {}/: config.toml, series.csv{}, summary.json, profile_theta.csv, final.ckpt\n", dir,
+             fs::exists(fs::path(dir) / "series.csv.gz") ? ".gz" : "");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dragdem: 2D granular DEM (LAMMPS gran/hertz/history contacts) of a shaped intruder dragged "
+               "through a bed of disks"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "dragdem 0.1.0");
+
+  Common run_opts;
+  std::string run_bed, run_out;
+  auto* run = app.add_subcommand("run", "drag an intruder through a bed (pours and settles one when none is given "
+                                        "or cached) and write a run directory");
+  add_common(run, run_opts);
+  run->add_option("--bed", run_bed, "settled bed checkpoint to start from (overrides bed.file)")->check(CLI::ExistingFile);
+  run->add_option("-o,--output", run_out, "run directory (overrides run.output; default runs/<run.name>)");
+
+  Common prep_opts;
+  std::string prep_out;
+  auto* prep = app.add_subcommand("prepare", "pour and settle a bed around the intruder and save it as a checkpoint");
+  add_common(prep, prep_opts);
+  prep->add_option("-o,--output", prep_out, "bed checkpoint to write (default: the bed cache, bed.cache)");
+
+  std::string imp_file, imp_out;
+  std::vector<int> grain_types, wall_types, intruder_types;
+  bool imp_quiet = false;
+  auto* imp = app.add_subcommand("import", "turn a LAMMPS data file (atom_style sphere, 2D) into a bed checkpoint");
+  imp->add_option("data", imp_file, "LAMMPS data file")->required()->check(CLI::ExistingFile);
+  imp->add_option("-o,--output", imp_out, "bed checkpoint to write")->required();
+  imp->add_option("--grain-types", grain_types, "LAMMPS atom types that are mobile grains")->required();
+  imp->add_option("--wall-types", wall_types, "atom types that are fixed wall disks");
+  imp->add_option("--intruder-types", intruder_types, "atom types that are the intruder's surface disks")->required();
+  imp->add_flag("-q,--quiet", imp_quiet, "no messages");
+
+  Common show_opts;
+  auto* show = app.add_subcommand("config", "print the fully resolved configuration (every default filled in)");
+  add_common(show, show_opts);
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run) {
+      run::RunOptions o;
+      if (!run_bed.empty()) o.bed = run_bed;
+      if (!run_out.empty()) o.output = run_out;
+      o.quiet = run_opts.quiet;
+      const auto cfg = load(run_opts);
+      const auto summary = run::run_drag(cfg, o);
+      print_summary(summary, o.output ? o.output->string()
+                                      : (cfg.run.output.empty() ? (fs::path("runs") / cfg.run.name).string()
+                                                                : cfg.run.output));
+    } else if (*prep) {
+      const auto cfg = load(prep_opts);
+      const auto ck = run::prepare_bed(cfg, prep_opts.quiet);
+      fs::path out = prep_out.empty() ? fs::path(cfg.bed.cache.empty() ? "." : cfg.bed.cache) /
+                                            fmt::format("bed-{}.ckpt", run::bed_key(cfg))
+                                      : fs::path(prep_out);
+      if (out.has_parent_path()) fs::create_directories(out.parent_path());
+      io::write_checkpoint(out, ck);
+      fmt::print("bed written to {}\n", out.string());
+    } else if (*imp) {
+      const auto ck = run::import_bed(imp_file, {grain_types, wall_types, intruder_types}, imp_quiet);
+      io::write_checkpoint(imp_out, ck);
+      fmt::print("bed written to {}\n", imp_out);
+    } else if (*show) {
+      fmt::print("{}", config::to_toml(load(show_opts)));
+    }
+  } catch (const SimulationError& e) {
+    fmt::print(stderr, "dragdem: simulation stopped: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "dragdem: error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

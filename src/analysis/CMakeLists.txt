@@ -1,0 +1,2 @@
+# Sources of the analysis layer.
+dragdem_layer(analysis SOURCES statistics.cpp DEPS dragdem_core)

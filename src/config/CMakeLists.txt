@@ -1,0 +1,1 @@
+dragdem_layer(config SOURCES config.cpp DEPS dragdem_integrate dragdem_contact dragdem_core tomlplusplus::tomlplusplus fmt::fmt)

@@ -1,0 +1,332 @@
+#include "config/config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <vector>
+
+#include "core/error.hpp"
+#include "fmt/format.h"
+#include "toml++/toml.h"
+
+namespace dragdem::config {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// One configuration key: how to read it from TOML (with validation) and how
+// to write its resolved value back.
+struct Field {
+  std::string section, key, expect;
+  std::function<void(Config&, const toml::node&, const std::string& where)> read;
+  std::function<void(const Config&, toml::table&)> write;
+};
+
+[[noreturn]] void bad(const std::string& where, const std::string& value, const std::string& expect) {
+  throw Error(fmt::format("{} = {}: expected {}", where, value, expect));
+}
+
+std::string show(const toml::node& n) {
+  std::ostringstream os;
+  if (n.is_string()) os << '"' << *n.value<std::string>() << '"';
+  else if (n.is_table()) os << "a table";
+  else if (n.is_array()) os << "an array";
+  else n.visit([&](auto&& v) { os << v; });
+  return os.str();
+}
+
+using DoubleRef = std::function<double&(Config&)>;
+using CDoubleRef = std::function<const double&(const Config&)>;
+
+std::string range_text(double lo, double hi, bool lo_open) {
+  if (hi == kInf) return fmt::format("a number {} {}", lo_open ? ">" : ">=", lo);
+  return fmt::format("a number in {}{}, {}]", lo_open ? "(" : "[", lo, hi);
+}
+
+double read_number(const toml::node& n, const std::string& where, double lo, double hi, bool lo_open) {
+  const std::string expect = range_text(lo, hi, lo_open);
+  std::optional<double> v;
+  if (n.is_floating_point()) v = *n.value<double>();
+  else if (n.is_integer()) v = static_cast<double>(*n.value<std::int64_t>());
+  if (!v) bad(where, show(n), expect);
+  if (!std::isfinite(*v) || (lo_open ? !(*v > lo) : !(*v >= lo)) || *v > hi) bad(where, show(n), expect);
+  return *v;
+}
+
+Field number(std::string s, std::string k, double lo, double hi, bool lo_open,
+             std::function<double&(Config&)> ref) {
+  Field f{s, k, range_text(lo, hi, lo_open), {}, {}};
+  f.read = [=](Config& c, const toml::node& n, const std::string& w) { ref(c) = read_number(n, w, lo, hi, lo_open); };
+  f.write = [=](const Config& c, toml::table& t) { t.insert_or_assign(k, ref(const_cast<Config&>(c))); };
+  return f;
+}
+
+Field optional_number(std::string s, std::string k, double lo, double hi,
+                      std::function<std::optional<double>&(Config&)> ref) {
+  Field f{s, k, range_text(lo, hi, false), {}, {}};
+  f.read = [=](Config& c, const toml::node& n, const std::string& w) { ref(c) = read_number(n, w, lo, hi, false); };
+  f.write = [=](const Config& c, toml::table& t) {
+    if (auto v = ref(const_cast<Config&>(c))) t.insert_or_assign(k, *v);
+  };
+  return f;
+}
+
+template <class Int>
+Field integer(std::string s, std::string k, std::int64_t lo, std::int64_t hi, std::function<Int&(Config&)> ref) {
+  const std::string expect = fmt::format("an integer in [{}, {}]", lo, hi);
+  Field f{s, k, expect, {}, {}};
+  f.read = [=](Config& c, const toml::node& n, const std::string& w) {
+    if (!n.is_integer()) bad(w, show(n), expect);
+    const auto v = *n.value<std::int64_t>();
+    if (v < lo || v > hi) bad(w, show(n), expect);
+    ref(c) = static_cast<Int>(v);
+  };
+  f.write = [=](const Config& c, toml::table& t) {
+    t.insert_or_assign(k, static_cast<std::int64_t>(ref(const_cast<Config&>(c))));
+  };
+  return f;
+}
+
+Field boolean(std::string s, std::string k, std::function<bool&(Config&)> ref) {
+  Field f{s, k, "true or false", {}, {}};
+  f.read = [=](Config& c, const toml::node& n, const std::string& w) {
+    if (!n.is_boolean()) bad(w, show(n), "true or false");
+    ref(c) = *n.value<bool>();
+  };
+  f.write = [=](const Config& c, toml::table& t) { t.insert_or_assign(k, ref(const_cast<Config&>(c))); };
+  return f;
+}
+
+// A string, optionally restricted to `choices` (case-sensitive).
+Field string(std::string s, std::string k, std::vector<std::string> choices, bool allow_empty,
+             std::function<std::string&(Config&)> ref) {
+  std::string expect = "a string";
+  if (!choices.empty()) {
+    expect = "one of";
+    for (auto& ch : choices) expect += " \"" + ch + "\"";
+  } else if (!allow_empty) {
+    expect = "a non-empty string";
+  }
+  Field f{s, k, expect, {}, {}};
+  f.read = [=](Config& c, const toml::node& n, const std::string& w) {
+    if (!n.is_string()) bad(w, show(n), expect);
+    auto v = *n.value<std::string>();
+    if (!choices.empty() && std::find(choices.begin(), choices.end(), v) == choices.end()) bad(w, show(n), expect);
+    if (!allow_empty && v.empty()) bad(w, show(n), expect);
+    ref(c) = v;
+  };
+  f.write = [=](const Config& c, toml::table& t) { t.insert_or_assign(k, ref(const_cast<Config&>(c))); };
+  return f;
+}
+
+const std::vector<Field>& fields() {
+  static const std::vector<Field> all = [] {
+    std::vector<Field> v;
+    // [run]
+    v.push_back(string("run", "name", {}, false, [](Config& c) -> std::string& { return c.run.name; }));
+    v.push_back(string("run", "output", {}, true, [](Config& c) -> std::string& { return c.run.output; }));
+    v.push_back(integer<std::uint64_t>("run", "seed", 0, std::numeric_limits<std::int64_t>::max(),
+                                       [](Config& c) -> std::uint64_t& { return c.run.seed; }));
+    v.push_back(integer<int>("run", "threads", 0, 1024, [](Config& c) -> int& { return c.run.threads; }));
+    // [material]
+    v.push_back(number("material", "kn", 0, kInf, true, [](Config& c) -> double& { return c.material.contact.kn; }));
+    v.push_back(number("material", "kt", 0, kInf, false, [](Config& c) -> double& { return c.material.contact.kt; }));
+    v.push_back(number("material", "gamma_n", 0, kInf, false, [](Config& c) -> double& { return c.material.contact.gamma_n; }));
+    v.push_back(number("material", "gamma_t", 0, kInf, false, [](Config& c) -> double& { return c.material.contact.gamma_t; }));
+    v.push_back(number("material", "mu", 0, 100, false, [](Config& c) -> double& { return c.material.contact.mu; }));
+    v.push_back(boolean("material", "limit_damping", [](Config& c) -> bool& { return c.material.contact.limit_damping; }));
+    v.push_back(number("material", "density", 0, kInf, true, [](Config& c) -> double& { return c.material.density; }));
+    {
+      Field f{"material", "inertia", "\"sphere\" or \"disc\"", {}, {}};
+      f.read = [](Config& c, const toml::node& n, const std::string& w) {
+        if (!n.is_string()) bad(w, show(n), "\"sphere\" or \"disc\"");
+        try {
+          c.material.inertia = integrate::parse_inertia(*n.value<std::string>());
+        } catch (const Error&) {
+          bad(w, show(n), "\"sphere\" (I = 2/5 m r^2, LAMMPS's default) or \"disc\" (I = 1/2 m r^2)");
+        }
+      };
+      f.write = [](const Config& c, toml::table& t) { t.insert_or_assign("inertia", integrate::to_string(c.material.inertia)); };
+      v.push_back(f);
+    }
+    // [bed]
+    v.push_back(number("bed", "width", 0, kInf, true, [](Config& c) -> double& { return c.bed.width; }));
+    v.push_back(integer<int>("bed", "grains", 1, 100'000'000, [](Config& c) -> int& { return c.bed.grains; }));
+    v.push_back(number("bed", "diameter_min", 0, kInf, true, [](Config& c) -> double& { return c.bed.diameter_min; }));
+    v.push_back(number("bed", "diameter_max", 0, kInf, true, [](Config& c) -> double& { return c.bed.diameter_max; }));
+    v.push_back(number("bed", "wall_diameter", 0, kInf, true, [](Config& c) -> double& { return c.bed.wall_diameter; }));
+    v.push_back(number("bed", "packing_fraction", 0.1, 0.907, false, [](Config& c) -> double& { return c.bed.packing_fraction; }));
+    v.push_back(number("bed", "pour_spacing", 1.05, 10, false, [](Config& c) -> double& { return c.bed.pour_spacing; }));
+    v.push_back(number("bed", "settle_ke", 0, kInf, true, [](Config& c) -> double& { return c.bed.settle_ke; }));
+    v.push_back(number("bed", "settle_check", 0, kInf, true, [](Config& c) -> double& { return c.bed.settle_check; }));
+    v.push_back(number("bed", "settle_max_time", 0, kInf, true, [](Config& c) -> double& { return c.bed.settle_max_time; }));
+    v.push_back(string("bed", "file", {}, true, [](Config& c) -> std::string& { return c.bed.file; }));
+    v.push_back(string("bed", "cache", {}, true, [](Config& c) -> std::string& { return c.bed.cache; }));
+    // [intruder]
+    v.push_back(string("intruder", "shape", {"S1", "S2", "S3", "S4", "S5", "S6", "S7"}, false,
+                       [](Config& c) -> std::string& { return c.intruder.shape; }));
+    v.push_back(string("intruder", "surface", {"particles"}, false, [](Config& c) -> std::string& { return c.intruder.surface; }));
+    v.push_back(number("intruder", "surface_diameter", 0, kInf, true, [](Config& c) -> double& { return c.intruder.surface_diameter; }));
+    v.push_back(optional_number("intruder", "length_x", 1e-6, kInf, [](Config& c) -> std::optional<double>& { return c.intruder.length_x; }));
+    v.push_back(optional_number("intruder", "length_y", 1e-6, kInf, [](Config& c) -> std::optional<double>& { return c.intruder.length_y; }));
+    v.push_back(number("intruder", "depth", 0, kInf, false, [](Config& c) -> double& { return c.intruder.depth; }));
+    v.push_back(optional_number("intruder", "y", 0, kInf, [](Config& c) -> std::optional<double>& { return c.intruder.y; }));
+    v.push_back(optional_number("intruder", "x", 0, kInf, [](Config& c) -> std::optional<double>& { return c.intruder.x; }));
+    v.push_back(number("intruder", "velocity", 0, 1000, false, [](Config& c) -> double& { return c.intruder.velocity; }));
+    v.push_back(number("intruder", "travel", 0, kInf, true, [](Config& c) -> double& { return c.intruder.travel; }));
+    // [time]
+    v.push_back(number("time", "dt", 0, 1, false, [](Config& c) -> double& { return c.time.dt; }));
+    v.push_back(number("time", "contact_steps", 5, 1e6, false, [](Config& c) -> double& { return c.time.contact_steps; }));
+    v.push_back(number("time", "impact_margin", 0, 1000, false, [](Config& c) -> double& { return c.time.impact_margin; }));
+    v.push_back(number("time", "skin", 0, 10, true, [](Config& c) -> double& { return c.time.skin; }));
+    v.push_back(number("time", "gravity", 0, kInf, false, [](Config& c) -> double& { return c.time.gravity; }));
+    v.push_back(number("time", "max_overlap", 0, 1, true, [](Config& c) -> double& { return c.time.max_overlap; }));
+    // [output]
+    v.push_back(number("output", "sample_interval", 0, kInf, true, [](Config& c) -> double& { return c.output.sample_interval; }));
+    v.push_back(integer<int>("output", "dump_every", 0, 1'000'000'000, [](Config& c) -> int& { return c.output.dump_every; }));
+    v.push_back(number("output", "checkpoint_every", 0, kInf, false, [](Config& c) -> double& { return c.output.checkpoint_every; }));
+    v.push_back(integer<int>("output", "theta_bins", 4, 100000, [](Config& c) -> int& { return c.output.theta_bins; }));
+    v.push_back(integer<int>("output", "stats_bin", 1, 1'000'000, [](Config& c) -> int& { return c.output.stats_bin; }));
+    v.push_back(string("output", "gzip", {"auto", "yes", "no"}, false, [](Config& c) -> std::string& { return c.output.gzip; }));
+    v.push_back(number("output", "progress_every", 0, kInf, false, [](Config& c) -> double& { return c.output.progress_every; }));
+    return v;
+  }();
+  return all;
+}
+
+template <class Names>
+std::string nearest(const std::string& word, const Names& names) {
+  std::string best;
+  std::size_t best_d = std::numeric_limits<std::size_t>::max();
+  for (const auto& n : names) {
+    const std::size_t d = edit_distance(word, n);
+    if (d < best_d) { best_d = d; best = n; }
+  }
+  return best_d <= std::max<std::size_t>(2, word.size() / 2) ? best : std::string{};
+}
+
+std::vector<std::string> section_names() {
+  std::vector<std::string> s;
+  for (const auto& f : fields())
+    if (std::find(s.begin(), s.end(), f.section) == s.end()) s.push_back(f.section);
+  return s;
+}
+
+std::string unknown_message(const std::string& source, const std::string& what, const std::string& name,
+                            const std::string& suggestion, const std::vector<std::string>& valid) {
+  std::string msg = fmt::format("{}: unknown {} '{}'", source, what, name);
+  if (!suggestion.empty()) msg += fmt::format(" (did you mean '{}'?)", suggestion);
+  msg += "; valid:";
+  for (const auto& v : valid) msg += " " + v;
+  return msg;
+}
+
+void check_consistency(const Config& c, const std::string& src) {
+  if (c.bed.diameter_min > c.bed.diameter_max)
+    throw Error(fmt::format("{}: bed.diameter_min = {} is larger than bed.diameter_max = {}", src,
+                            c.bed.diameter_min, c.bed.diameter_max));
+  if (c.time.dt > 0 && c.output.sample_interval < c.time.dt)
+    throw Error(fmt::format("{}: output.sample_interval = {} is shorter than time.dt = {}", src,
+                            c.output.sample_interval, c.time.dt));
+  if (c.intruder.x && *c.intruder.x >= c.bed.width)
+    throw Error(fmt::format("{}: intruder.x = {} is outside the box [0, bed.width = {})", src, *c.intruder.x,
+                            c.bed.width));
+}
+
+}  // namespace
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+Config parse_config(const std::string& text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw Error(fmt::format("{}:{}:{}: invalid TOML: {}", source, e.source().begin.line, e.source().begin.column,
+                            e.description()));
+  }
+  Config c;
+  c.source = source;
+  const auto sections = section_names();
+  for (auto&& [skey, snode] : root) {
+    const std::string sname(skey.str());
+    if (std::find(sections.begin(), sections.end(), sname) == sections.end())
+      throw Error(unknown_message(source, "section", sname, nearest(sname, sections), sections));
+    const auto* table = snode.as_table();
+    if (!table) throw Error(fmt::format("{}: '{}' must be a table ([{}])", source, sname, sname));
+    std::vector<std::string> keys;
+    for (const auto& f : fields())
+      if (f.section == sname) keys.push_back(f.key);
+    for (auto&& [kkey, knode] : *table) {
+      const std::string kname(kkey.str());
+      const auto it = std::find_if(fields().begin(), fields().end(),
+                                   [&](const Field& f) { return f.section == sname && f.key == kname; });
+      if (it == fields().end())
+        throw Error(unknown_message(source, "key", sname + "." + kname, nearest(kname, keys).empty() ? "" : sname + "." + nearest(kname, keys), keys));
+      it->read(c, knode, fmt::format("{}: {}.{}", source, sname, kname));
+    }
+  }
+  check_consistency(c, source);
+  return c;
+}
+
+Config load_config(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw Error(fmt::format("cannot open configuration file '{}'", file.string()));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_config(ss.str(), file.string());
+}
+
+std::string to_toml(const Config& c) {
+  toml::table root;
+  for (const auto& s : section_names()) root.insert_or_assign(s, toml::table{});
+  for (const auto& f : fields()) f.write(c, *root[f.section].as_table());
+  std::ostringstream os;
+  os << "# dragdem resolved configuration: every key, defaults filled in\n" << root << "\n";
+  return os.str();
+}
+
+void apply_override(Config& c, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  const auto dot = assignment.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq)
+    throw Error(fmt::format("--set '{}': expected section.key=value, e.g. intruder.velocity=5", assignment));
+  const std::string section = assignment.substr(0, dot), key = assignment.substr(dot + 1, eq - dot - 1);
+  std::string value = assignment.substr(eq + 1);
+  // Parse the value as TOML; a bare word is taken as a string.
+  toml::table t;
+  try {
+    t = toml::parse(fmt::format("[{}]\n{} = {}\n", section, key, value));
+  } catch (const toml::parse_error&) {
+    t = toml::parse(fmt::format("[{}]\n{} = \"{}\"\n", section, key, value));
+  }
+  auto base = toml::parse(to_toml(c));
+  auto* table = base[section].as_table();
+  if (!table) {
+    const auto names = section_names();
+    throw Error(unknown_message("--set " + assignment, "section", section, nearest(section, names), names));
+  }
+  table->insert_or_assign(key, *t[section][key].node());
+  std::ostringstream os;
+  os << base;
+  const std::string src = c.source;
+  c = parse_config(os.str(), src + " with --set " + assignment);
+  c.source = src;
+}
+
+}  // namespace dragdem::config

@@ -1,0 +1,97 @@
+#pragma once
+// The run configuration: every key of a dragdem TOML file, typed, with its
+// default. parse_config() checks every key's type and range and rejects
+// unknown keys (suggesting the nearest valid name); to_toml() writes the
+// fully resolved configuration, every default filled in.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "contact/hertz_history.hpp"
+#include "integrate/velocity_verlet.hpp"
+
+namespace dragdem::config {
+
+struct RunSection {
+  std::string name = "run";
+  std::string output;  // run directory; default runs/<name>
+  std::uint64_t seed = 1;
+  int threads = 0;  // 0: all available cores
+};
+
+struct MaterialSection {
+  contact::ContactParams contact;  // kn, kt, gamma_n, gamma_t, mu, limit_damping
+  double density = 1.0;            // areal density rho
+  integrate::Inertia inertia = integrate::Inertia::Sphere;
+};
+
+struct BedSection {
+  double width = 40;  // periodic box width W (d)
+  int grains = 1200;
+  double diameter_min = 0.9, diameter_max = 1.1;
+  double wall_diameter = 1.0;
+  double packing_fraction = 0.82;  // guess used to predict the free surface before pouring
+  double pour_spacing = 1.4;       // vertical spacing of the pour lattice (in d_max)
+  double settle_ke = 1e-6;         // kinetic energy per grain below which the bed is settled
+  double settle_check = 0.5;       // time between settle checks
+  double settle_max_time = 400;    // give up settling after this simulated time
+  std::string file;                // an existing bed checkpoint to reuse (skips pouring)
+  std::string cache = "beds";      // where prepared beds are kept for reuse ("" = no cache)
+};
+
+struct IntruderSection {
+  std::string shape = "S3";
+  std::string surface = "particles";
+  double surface_diameter = 1.0;
+  std::optional<double> length_x, length_y;  // override the shape's default size
+  double depth = 12;                         // h: free surface to centre of mass
+  std::optional<double> y;                   // absolute centre height instead of depth
+  std::optional<double> x;                   // start position; default W/4
+  double velocity = 2.0;                     // along +x (sqrt(d g))
+  double travel = 60;                        // distance dragged (d)
+};
+
+struct TimeSection {
+  double dt = 0;               // 0: derived from the Hertz contact time
+  double contact_steps = 50;   // dt = t_c / contact_steps when dt = 0
+  double impact_margin = 1.0;  // impact speed for t_c: intruder velocity + this
+  double skin = 0.3;
+  double gravity = 1.0;
+  double max_overlap = 0.1;    // guard: overlap / smaller radius
+};
+
+struct OutputSection {
+  double sample_interval = 5e-4;
+  int dump_every = 0;              // steps between LAMMPS dump frames (0: none)
+  double checkpoint_every = 300;   // wall-clock seconds between checkpoints (0: only at the end)
+  int theta_bins = 72;
+  int stats_bin = 10;              // samples averaged into one point for steady-state statistics
+  std::string gzip = "auto";       // "auto" | "yes" | "no" for the time series
+  double progress_every = 2.0;     // seconds between progress lines (0: quiet)
+};
+
+struct Config {
+  RunSection run;
+  MaterialSection material;
+  BedSection bed;
+  IntruderSection intruder;
+  TimeSection time;
+  OutputSection output;
+  std::string source;  // file it came from, for messages
+};
+
+// Parses and validates; throws dragdem::Error naming the file, key, value
+// and what was expected. Relative paths stay relative to the working directory.
+Config parse_config(const std::string& toml_text, const std::string& source_name);
+Config load_config(const std::filesystem::path& file);
+// The resolved configuration as TOML (every key, defaults filled in).
+std::string to_toml(const Config& c);
+
+// Applies one `section.key=value` override (the command line's --set).
+void apply_override(Config& c, const std::string& assignment);
+
+// Levenshtein distance, for "did you mean" suggestions.
+std::size_t edit_distance(const std::string& a, const std::string& b);
+
+}  // namespace dragdem::config

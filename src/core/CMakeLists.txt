@@ -1,0 +1,1 @@
+dragdem_layer(core SOURCES particles.cpp DEPS fmt::fmt OpenMP::OpenMP_CXX)

@@ -1,0 +1,253 @@
+#include "engine/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "fmt/format.h"
+
+namespace dragdem::engine {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+neighbor::GridParams grid_params(const Particles& ps, const EngineParams& p) {
+  double rmax = 0;
+  for (double r : ps.radius) rmax = std::max(rmax, r);
+  return {p.box_width, p.skin, rmax};
+}
+
+void validate(const EngineParams& p) {
+  auto positive = [](double v, const char* what) {
+    if (!(v > 0) || !std::isfinite(v))
+      throw Error(fmt::format("{} = {}: expected a positive finite number", what, v));
+  };
+  positive(p.dt, "dt");
+  positive(p.box_width, "box width");
+  positive(p.skin, "skin");
+  positive(p.contact.kn, "kn");
+  if (p.contact.kt < 0 || p.contact.gamma_n < 0 || p.contact.gamma_t < 0 || p.contact.mu < 0)
+    throw Error("kt, gamma_n, gamma_t and mu must be >= 0");
+}
+
+}  // namespace
+
+Engine::Engine(Particles particles, EngineParams params)
+    : ps_(std::move(particles)),
+      params_((validate(params), params)),
+      verlet_{params_.dt, params_.inertia},
+      law_(params_.contact, params_.dt),
+      builder_(grid_params(ps_, params_)) {}
+
+void Engine::setup(bool update_history) {
+  rebuild();
+  compute_forces(update_history);
+}
+
+void Engine::resume(std::vector<double> x_build, std::vector<double> y_build,
+                    std::vector<neighbor::HistoryCarry::Saved> contacts) {
+  if (x_build.size() != ps_.size() || y_build.size() != ps_.size())
+    throw Error("resume: the saved build positions do not match the number of particles");
+  // Build exactly the list the interrupted run had: from the positions of
+  // its last build, in its storage order (the cell sort of those positions is
+  // the identity, so nothing is permuted).
+  std::swap(ps_.x, x_build);
+  std::swap(ps_.y, y_build);
+  builder_.build(ps_, list_);
+  std::swap(ps_.x, x_build);
+  std::swap(ps_.y, y_build);
+  x_build_ = std::move(x_build);
+  y_build_ = std::move(y_build);
+  carry_.set_saved(std::move(contacts));
+  carry_.restore(ps_, list_);
+  built_ = true;
+}
+
+void Engine::step() {
+  auto t0 = Clock::now();
+  ++step_;
+  integrate::initial_integrate(ps_, verlet_);
+  integrate::move_kinematic(ps_, motion_, step_, params_.dt, params_.box_width);
+  profile_.integrate += seconds_since(t0);
+
+  t0 = Clock::now();
+  if (needs_rebuild()) rebuild();
+  profile_.neighbor += seconds_since(t0);
+
+  compute_forces(true);
+
+  t0 = Clock::now();
+  integrate::final_integrate(ps_, verlet_);
+  profile_.integrate += seconds_since(t0);
+  ++profile_.steps;
+}
+
+void Engine::set_intruder_velocity(double vx, double vy) {
+  for (std::size_t i = 0; i < ps_.size(); ++i) {
+    if (ps_.role[i] != Role::Intruder) continue;
+    ps_.ref_x[i] = ps_.x[i] + ps_.image[i] * params_.box_width;
+    ps_.ref_y[i] = ps_.y[i];
+    ps_.vx[i] = vx;
+    ps_.vy[i] = vy;
+  }
+  motion_ = {vx, vy, step_};
+}
+
+bool Engine::needs_rebuild() const {
+  if (!built_) return true;
+  const double trigger = 0.25 * params_.skin * params_.skin;
+  const std::size_t n = ps_.size();
+  bool flag = false;
+#pragma omp parallel for schedule(static) reduction(|| : flag)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = ps_.x[i] - x_build_[i], dy = ps_.y[i] - y_build_[i];
+    // Written so that a NaN position also triggers (and is caught there).
+    if (!(dx * dx + dy * dy <= trigger)) flag = true;
+  }
+  return flag;
+}
+
+void Engine::wrap_and_check() {
+  const double W = params_.box_width;
+  for (std::size_t i = 0; i < ps_.size(); ++i) {
+    if (!std::isfinite(ps_.x[i]) || !std::isfinite(ps_.y[i]) || !std::isfinite(ps_.vx[i]) ||
+        !std::isfinite(ps_.vy[i]))
+      throw SimulationError(fmt::format(
+          "step {}: particle {} has a non-finite position or velocity (x = {}, y = {}); the "
+          "time step dt = {} is probably too large for this contact stiffness, try half of it",
+          step_, ps_.id[i], ps_.x[i], ps_.y[i], params_.dt));
+    if (ps_.y[i] < params_.y_floor || ps_.y[i] > params_.y_ceiling)
+      throw SimulationError(fmt::format(
+          "step {}: particle {} left the box (y = {}, allowed [{}, {}]); a grain escaping "
+          "through the wall or flying off usually means dt = {} is too large",
+          step_, ps_.id[i], ps_.y[i], params_.y_floor, params_.y_ceiling, params_.dt));
+    if (ps_.role[i] == Role::Intruder) {
+      while (ps_.x[i] >= W) { ++ps_.image[i]; ps_.x[i] -= W; }
+      while (ps_.x[i] < 0) { --ps_.image[i]; ps_.x[i] += W; }
+    } else if (ps_.x[i] < 0) {
+      ps_.x[i] += W;
+    } else if (ps_.x[i] >= W) {
+      ps_.x[i] = std::max(ps_.x[i] - W, 0.0);
+    }
+  }
+}
+
+void Engine::rebuild() {
+  if (built_) carry_.save(ps_, list_);
+  wrap_and_check();
+  ps_.permute(builder_.cell_order(ps_));
+  builder_.build(ps_, list_);
+  if (built_) carry_.restore(ps_, list_);
+  x_build_ = ps_.x;
+  y_build_ = ps_.y;
+  built_ = true;
+  ++profile_.builds;
+}
+
+void Engine::compute_forces(bool update_history) {
+  auto t0 = Clock::now();
+  pair_pass(update_history);
+  profile_.pair += seconds_since(t0);
+  t0 = Clock::now();
+  gather_pass();
+  integrate::add_gravity(ps_, params_.gravity);
+  profile_.gather += seconds_since(t0);
+  if (worst_overlap_ > params_.max_overlap_fraction) report_overlap();
+}
+
+void Engine::pair_pass(bool update_history) {
+  const std::size_t n = ps_.size();
+  double worst = 0;
+  auto& L = list_;
+#pragma omp parallel for schedule(static) reduction(max : worst)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double xi = ps_.x[i], yi = ps_.y[i], ri = ps_.radius[i];
+    const bool i_mobile = is_mobile(ps_.role[i]);
+    for (std::uint32_t k = L.offset[i]; k < L.offset[i + 1]; ++k) {
+      const std::uint32_t j = L.partner[k];
+      const double delx = xi - (ps_.x[j] + L.shift[k]);
+      const double dely = yi - ps_.y[j];
+      const double rsq = delx * delx + dely * dely;
+      const double rj = ps_.radius[j], radsum = ri + rj;
+      if (rsq >= radsum * radsum) {
+        L.touch[k] = 0;
+        L.shear[k] = {};
+        L.force[k] = {};
+        continue;
+      }
+      const double meff = contact::HertzHistory::effective_mass(ps_.mass[i], ps_.mass[j], i_mobile,
+                                                                is_mobile(ps_.role[j]));
+      const contact::PairInput in{delx, dely, ps_.vx[i] - ps_.vx[j], ps_.vy[i] - ps_.vy[j],
+                                  ri, rj, ps_.omega[i], ps_.omega[j], meff};
+      L.force[k] = law_.evaluate(in, rsq, L.shear[k], update_history);
+      L.touch[k] = 1;
+      worst = std::max(worst, (radsum - std::sqrt(rsq)) / std::min(ri, rj));
+    }
+  }
+  worst_overlap_ = worst;
+}
+
+void Engine::gather_pass() {
+  const std::size_t n = ps_.size();
+  const auto& L = list_;
+#pragma omp parallel for schedule(static)
+  for (std::size_t p = 0; p < n; ++p) {
+    double fx = 0, fy = 0, tq = 0;
+    const double r = ps_.radius[p];
+    for (std::uint32_t k = L.offset[p]; k < L.offset[p + 1]; ++k) {
+      fx += L.force[k].fx;
+      fy += L.force[k].fy;
+      tq -= r * L.force[k].tor;
+    }
+    for (std::uint32_t m = L.rev_offset[p]; m < L.rev_offset[p + 1]; ++m) {
+      const auto& f = L.force[L.rev_entry[m]];
+      fx -= f.fx;
+      fy -= f.fy;
+      tq -= r * f.tor;
+    }
+    ps_.fx[p] = fx;
+    ps_.fy[p] = fy;
+    ps_.torque[p] = tq;
+  }
+}
+
+void Engine::report_overlap() const {
+  for (std::size_t i = 0; i < ps_.size(); ++i)
+    for (std::uint32_t k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
+      const std::uint32_t j = list_.partner[k];
+      const double delx = ps_.x[i] - (ps_.x[j] + list_.shift[k]), dely = ps_.y[i] - ps_.y[j];
+      const double ri = ps_.radius[i], rj = ps_.radius[j];
+      const double frac = (ri + rj - std::sqrt(delx * delx + dely * dely)) / std::min(ri, rj);
+      if (frac > params_.max_overlap_fraction)
+        throw SimulationError(fmt::format(
+            "step {}: particles {} and {} overlap by {:.3g} of the smaller radius (limit {}); "
+            "the time step dt = {} is too large for the impact speeds here: use a smaller dt "
+            "(e.g. half) or a larger [time] contact_steps",
+            step_, ps_.id[i], ps_.id[j], frac, params_.max_overlap_fraction, params_.dt));
+    }
+  throw SimulationError(fmt::format("step {}: overlap above the limit", step_));
+}
+
+std::vector<neighbor::HistoryCarry::Saved> Engine::contacts() const {
+  neighbor::HistoryCarry c;
+  c.save(ps_, list_);
+  return c.saved();
+}
+
+double Engine::kinetic_energy() const {
+  const double I = integrate::inertia_factor(params_.inertia);
+  double e = 0;
+  for (std::size_t i = 0; i < ps_.size(); ++i) {
+    if (!is_mobile(ps_.role[i])) continue;
+    const double m = ps_.mass[i], r = ps_.radius[i];
+    e += 0.5 * m * (ps_.vx[i] * ps_.vx[i] + ps_.vy[i] * ps_.vy[i]) +
+         0.5 * I * m * r * r * ps_.omega[i] * ps_.omega[i];
+  }
+  return e;
+}
+
+}  // namespace dragdem::engine

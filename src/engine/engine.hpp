@@ -1,0 +1,101 @@
+#pragma once
+// The time stepper: one velocity-Verlet step of every disk in the scene, as
+// LAMMPS's Verlet loop does it (initial integrate, neighbour check, pair
+// forces, gravity, final integrate), each phase timed into a profile.
+//
+// The engine knows disks and contacts only; what the disks mean (bed,
+// wall, intruder) and what is measured live in the layers above.
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "contact/hertz_history.hpp"
+#include "core/particles.hpp"
+#include "integrate/velocity_verlet.hpp"
+#include "neighbor/verlet_list.hpp"
+
+namespace dragdem::engine {
+
+struct EngineParams {
+  contact::ContactParams contact;
+  double dt = 1e-4;
+  integrate::Inertia inertia = integrate::Inertia::Sphere;
+  double gravity = 1.0;  // acceleration along -y
+  double box_width = 0;  // periodic in x: [0, box_width)
+  double skin = 0.3;
+  // Guards: a run stops with a SimulationError when an overlap exceeds this
+  // fraction of the smaller radius, or a disk leaves [y_floor, y_ceiling].
+  double max_overlap_fraction = 0.1;
+  double y_floor = -2.0;
+  double y_ceiling = 1e4;
+};
+
+// Wall-clock seconds spent in each phase of the step.
+struct Profile {
+  double integrate = 0, neighbor = 0, pair = 0, gather = 0;
+  std::int64_t steps = 0, builds = 0;
+  double total() const { return integrate + neighbor + pair + gather; }
+};
+
+class Engine {
+ public:
+  Engine(Particles particles, EngineParams params);
+
+  // The first force evaluation of a fresh run. Like LAMMPS's setup, it does
+  // not advance contact histories (update_history = false by default).
+  void setup(bool update_history = false);
+  // Continues a restored state exactly: rebuilds the neighbour list from the
+  // positions of the last build, puts back the saved contact histories and
+  // keeps the saved forces (no force evaluation).
+  void resume(std::vector<double> x_build, std::vector<double> y_build,
+              std::vector<neighbor::HistoryCarry::Saved> contacts);
+
+  void step();
+
+  // Starts (or stops, with 0) the kinematic motion of the intruder disks from
+  // their current positions at the current step.
+  void set_intruder_velocity(double vx, double vy);
+  const integrate::KinematicMotion& intruder_motion() const { return motion_; }
+  void set_intruder_motion(const integrate::KinematicMotion& m) { motion_ = m; }
+
+  std::int64_t step_count() const { return step_; }
+  void set_step_count(std::int64_t s) { step_ = s; }
+  double time() const { return static_cast<double>(step_) * params_.dt; }
+  const EngineParams& params() const { return params_; }
+  const Particles& particles() const { return ps_; }
+  Particles& mutable_particles() { return ps_; }
+  const neighbor::VerletList& list() const { return list_; }
+  const Profile& profile() const { return profile_; }
+  const std::vector<double>& x_build() const { return x_build_; }
+  const std::vector<double>& y_build() const { return y_build_; }
+  // The touching contacts keyed by stable ids (for checkpoints).
+  std::vector<neighbor::HistoryCarry::Saved> contacts() const;
+  double kinetic_energy() const;  // translational + rotational, mobile grains only
+  double largest_overlap_fraction() const { return worst_overlap_; }
+
+ private:
+  bool needs_rebuild() const;
+  void rebuild();
+  void wrap_and_check();
+  void compute_forces(bool update_history);
+  void pair_pass(bool update_history);
+  void gather_pass();
+  [[noreturn]] void report_overlap() const;
+
+  Particles ps_;
+  EngineParams params_;
+  integrate::VerletParams verlet_;
+  contact::HertzHistory law_;
+  neighbor::NeighborBuilder builder_;
+  neighbor::VerletList list_;
+  neighbor::HistoryCarry carry_;
+  integrate::KinematicMotion motion_;
+  std::vector<double> x_build_, y_build_;
+  std::int64_t step_ = 0;
+  double worst_overlap_ = 0;
+  bool built_ = false;
+  Profile profile_;
+};
+
+}  // namespace dragdem::engine

@@ -1,0 +1,316 @@
+#include "io/lammps_dump.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <iterator>
+#include <string_view>
+#include <utility>
+
+#include "core/error.hpp"
+
+namespace dragdem::io {
+
+namespace {
+OutputFile open_dump(std::filesystem::path path) {
+  const auto compression =
+      has_gz_extension(path) ? OutputFile::Compression::gzip : OutputFile::Compression::none;
+  return OutputFile(std::move(path), compression);
+}
+}  // namespace
+
+DumpWriter::DumpWriter(std::filesystem::path path, int precision)
+    : out_(open_dump(std::move(path))), precision_(precision) {
+  if (precision_ < 1 || precision_ > 17)
+    throw Error(
+        fmt::format("dump '{}': precision {} is not in 1..17", out_.path().string(), precision_));
+}
+
+void DumpWriter::write(const DumpFrame& f) {
+  const std::size_t n = f.id.size();
+  auto check = [&](std::span<const double> s, const char* name, bool optional) {
+    if (s.size() == n || (optional && s.empty())) return;
+    throw Error(fmt::format("dump '{}', timestep {}: {} has {} values for {} ids",
+                            out_.path().string(), f.timestep, name, s.size(), n));
+  };
+  if (f.type.size() != n)
+    throw Error(fmt::format("dump '{}', timestep {}: type has {} values for {} ids",
+                            out_.path().string(), f.timestep, f.type.size(), n));
+  check(f.x, "x", false);
+  check(f.y, "y", false);
+  check(f.radius, "radius", false);
+  check(f.vx, "vx", true);
+  check(f.vy, "vy", true);
+  check(f.omega, "omega", true);
+  check(f.fx, "fx", true);
+  check(f.fy, "fy", true);
+
+  const int p = precision_;
+  text_.clear();
+  auto it = std::back_inserter(text_);
+  fmt::format_to(it,
+                 "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS pp ff pp\n"
+                 "{:.{}g} {:.{}g}\n{:.{}g} {:.{}g}\n-0.5 0.5\n"
+                 "ITEM: ATOMS id type x y z radius vx vy vz omegaz fx fy\n",
+                 f.timestep, n, f.xlo, p, f.xhi, p, f.ylo, p, f.yhi, p);
+  auto at = [](std::span<const double> s, std::size_t i) { return s.empty() ? 0.0 : s[i]; };
+  for (std::size_t i = 0; i < n; ++i) {
+    fmt::format_to(it,
+                   "{} {} {:.{}g} {:.{}g} 0 {:.{}g} {:.{}g} {:.{}g} 0 {:.{}g} {:.{}g} {:.{}g}\n",
+                   f.id[i], f.type[i], f.x[i], p, f.y[i], p, f.radius[i], p, at(f.vx, i), p,
+                   at(f.vy, i), p, at(f.omega, i), p, at(f.fx, i), p, at(f.fy, i), p);
+    if (text_.size() > (std::size_t{1} << 20)) {
+      out_.write(text_);
+      text_.clear();
+    }
+  }
+  out_.write(text_);
+  ++frames_;
+}
+
+void DumpWriter::flush() { out_.flush(); }
+
+void DumpWriter::close() { out_.close(); }
+
+// ------------------------------------------------------------------ reader
+
+namespace {
+
+std::vector<std::string_view> split_ws(std::string_view s) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && (s[i] == ' ' || s[i] == '\t' || s[i] == '\r')) ++i;
+    std::size_t j = i;
+    while (j < s.size() && s[j] != ' ' && s[j] != '\t' && s[j] != '\r') ++j;
+    if (j > i) out.push_back(s.substr(i, j - i));
+    i = j;
+  }
+  return out;
+}
+
+class DumpParser {
+ public:
+  DumpParser(const std::filesystem::path& path, std::string text)
+      : path_(path), text_(std::move(text)) {}
+
+  std::vector<DumpFrameData> parse() {
+    std::vector<DumpFrameData> frames;
+    while (next_line()) {
+      if (line_.find_first_not_of(" \t\r") == std::string_view::npos) continue;
+      frames.push_back(frame());
+    }
+    return frames;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const {
+    throw Error(fmt::format("{}:{}: {}", path_.string(), line_no_, what));
+  }
+  bool next_line() {
+    if (pos_ >= text_.size()) return false;
+    std::size_t eol = text_.find('\n', pos_);
+    if (eol == std::string::npos) eol = text_.size();
+    line_ = std::string_view(text_).substr(pos_, eol - pos_);
+    if (!line_.empty() && line_.back() == '\r') line_.remove_suffix(1);
+    pos_ = eol + 1;
+    ++line_no_;
+    return true;
+  }
+  void require_line(const char* what) {
+    if (!next_line()) fail(fmt::format("file ends where {} was expected (truncated file?)", what));
+  }
+  void expect_item(std::string_view item) {
+    require_line(fmt::format("'ITEM: {}'", item).c_str());
+    if (line_.substr(0, 6 + item.size()) != fmt::format("ITEM: {}", item))
+      fail(fmt::format("expected 'ITEM: {}', found '{}'", item, line_));
+  }
+  double number(std::string_view t, std::string_view what) const {
+    double v = 0;
+    if (!parse_double(t, v)) fail(fmt::format("{}: '{}' is not a number", what, t));
+    return v;
+  }
+  std::int64_t integer(std::string_view t, std::string_view what) const {
+    std::int64_t v = 0;
+    if (!parse_int64(t, v)) fail(fmt::format("{}: '{}' is not an integer", what, t));
+    return v;
+  }
+  std::string_view first_word() const {
+    const auto t = split_ws(line_);
+    return t.empty() ? std::string_view{} : t.front();
+  }
+  void bounds(double& lo, double& hi, const char* axis) {
+    require_line("box bounds");
+    const auto t = split_ws(line_);
+    if (t.size() != 2)
+      fail(fmt::format("box bounds along {}: expected 'lo hi', found '{}'", axis, line_));
+    lo = number(t[0], "box bound");
+    hi = number(t[1], "box bound");
+  }
+
+  DumpFrameData frame() {
+    DumpFrameData f;
+    if (line_.substr(0, 14) != "ITEM: TIMESTEP")
+      fail(fmt::format("expected 'ITEM: TIMESTEP', found '{}'", line_));
+    require_line("the timestep");
+    f.timestep = integer(first_word(), "timestep");
+    expect_item("NUMBER OF ATOMS");
+    require_line("the number of atoms");
+    const std::int64_t n = integer(first_word(), "number of atoms");
+    if (n < 0) fail("negative number of atoms");
+    expect_item("BOX BOUNDS");
+    const auto words = split_ws(line_.substr(16));
+    for (auto w : words)
+      if (w == "xy" || w == "xz" || w == "yz") fail("a triclinic box is not supported");
+    for (std::size_t i = 0; i < words.size(); ++i) {
+      if (i) f.boundary += ' ';
+      f.boundary += words[i];
+    }
+    bounds(f.xlo, f.xhi, "x");
+    bounds(f.ylo, f.yhi, "y");
+    bounds(f.zlo, f.zhi, "z");
+    expect_item("ATOMS");
+    for (auto w : split_ws(line_.substr(11))) f.columns.emplace_back(w);
+
+    // Which column feeds which vector.
+    enum Target {
+      kIgnore,
+      kId,
+      kType,
+      kX,
+      kXs,
+      kY,
+      kYs,
+      kRadius,
+      kDiameter,
+      kVx,
+      kVy,
+      kOmega,
+      kFx,
+      kFy
+    };
+    std::vector<Target> target(f.columns.size(), kIgnore);
+    // The first of x / xu / xs (and y..., radius / diameter) that appears wins.
+    auto known = [](const std::string& name) {
+      static const std::pair<const char*, Target> kNames[] = {
+          {"id", kId},         {"type", kType},
+          {"x", kX},           {"xu", kX},
+          {"xs", kXs},         {"y", kY},
+          {"yu", kY},          {"ys", kYs},
+          {"radius", kRadius}, {"diameter", kDiameter},
+          {"vx", kVx},         {"vy", kVy},
+          {"omegaz", kOmega},  {"fx", kFx},
+          {"fy", kFy}};
+      for (const auto& [key, t] : kNames)
+        if (name == key) return t;
+      return kIgnore;
+    };
+    auto group = [](Target t) {
+      return t == kXs ? kX : t == kYs ? kY : t == kDiameter ? kRadius : t;
+    };
+    std::vector<bool> taken(kFy + 1, false);
+    for (std::size_t c = 0; c < f.columns.size(); ++c) {
+      const Target t = known(f.columns[c]);
+      if (t == kIgnore || taken[group(t)]) continue;
+      taken[group(t)] = true;
+      target[c] = t;
+    }
+    const bool has_id = taken[kId], has_x = taken[kX], has_y = taken[kY];
+    if (!has_id || !has_x || !has_y)
+      fail("the ATOMS line needs an id column and x and y coordinates (x/xu/xs, y/yu/ys)");
+    const auto count = static_cast<std::size_t>(n);
+    auto prepare = [&](auto& v, Target t) {
+      for (Target u : target)
+        if (u == t || (t == kX && u == kXs) || (t == kY && u == kYs) ||
+            (t == kRadius && u == kDiameter)) {
+          v.resize(count);
+          return;
+        }
+    };
+    prepare(f.id, kId);
+    prepare(f.type, kType);
+    prepare(f.x, kX);
+    prepare(f.y, kY);
+    prepare(f.radius, kRadius);
+    prepare(f.vx, kVx);
+    prepare(f.vy, kVy);
+    prepare(f.omega, kOmega);
+    prepare(f.fx, kFx);
+    prepare(f.fy, kFy);
+
+    for (std::size_t i = 0; i < count; ++i) {
+      if (!next_line())
+        fail(fmt::format("file ends after {} of the {} atoms of timestep {} (truncated file?)", i,
+                         count, f.timestep));
+      const auto t = split_ws(line_);
+      if (t.size() != f.columns.size())
+        fail(fmt::format("{} fields where the ATOMS line has {} columns{}", t.size(),
+                         f.columns.size(), pos_ >= text_.size() ? " (truncated file?)" : ""));
+      for (std::size_t c = 0; c < t.size(); ++c) {
+        const std::string& name = f.columns[c];
+        switch (target[c]) {
+          case kIgnore:
+            break;
+          case kId:
+            f.id[i] = integer(t[c], name);
+            break;
+          case kType: {
+            const std::int64_t v = integer(t[c], name);
+            if (v < -(1 << 30) || v > (1 << 30)) fail(fmt::format("type {} out of range", v));
+            f.type[i] = static_cast<int>(v);
+            break;
+          }
+          case kX:
+            f.x[i] = number(t[c], name);
+            break;
+          case kXs:
+            f.x[i] = f.xlo + number(t[c], name) * (f.xhi - f.xlo);
+            break;
+          case kY:
+            f.y[i] = number(t[c], name);
+            break;
+          case kYs:
+            f.y[i] = f.ylo + number(t[c], name) * (f.yhi - f.ylo);
+            break;
+          case kRadius:
+            f.radius[i] = number(t[c], name);
+            break;
+          case kDiameter:
+            f.radius[i] = 0.5 * number(t[c], name);
+            break;
+          case kVx:
+            f.vx[i] = number(t[c], name);
+            break;
+          case kVy:
+            f.vy[i] = number(t[c], name);
+            break;
+          case kOmega:
+            f.omega[i] = number(t[c], name);
+            break;
+          case kFx:
+            f.fx[i] = number(t[c], name);
+            break;
+          case kFy:
+            f.fy[i] = number(t[c], name);
+            break;
+        }
+      }
+    }
+    return f;
+  }
+
+  const std::filesystem::path& path_;
+  std::string text_;
+  std::size_t pos_ = 0;
+  std::size_t line_no_ = 0;
+  std::string_view line_;
+};
+
+}  // namespace
+
+std::vector<DumpFrameData> read_dump_frames(const std::filesystem::path& path) {
+  DumpParser parser(path, read_text_file(path));
+  return parser.parse();
+}
+
+}  // namespace dragdem::io

@@ -1,0 +1,1 @@
+dragdem_layer(neighbor SOURCES verlet_list.cpp DEPS dragdem_contact dragdem_core)

@@ -1,0 +1,185 @@
+#include "neighbor/verlet_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/error.hpp"
+#include "fmt/format.h"
+
+namespace dragdem::neighbor {
+
+std::size_t VerletList::touching() const {
+  return static_cast<std::size_t>(std::count(touch.begin(), touch.end(), std::uint8_t{1}));
+}
+
+NeighborBuilder::NeighborBuilder(GridParams p) : p_(p) {
+  const double cutoff = 2 * p_.max_radius + p_.skin;
+  if (!(p_.box_width >= 3 * cutoff))
+    throw Error(fmt::format(
+        "box width {} is too small: the periodic cell grid needs at least 3 cells of {} "
+        "(2 * largest radius + skin)",
+        p_.box_width, cutoff));
+}
+
+void NeighborBuilder::make_grid(const Particles& ps) {
+  const double cutoff = 2 * p_.max_radius + p_.skin;
+  ncx_ = static_cast<std::size_t>(std::floor(p_.box_width / cutoff));
+  cell_w_ = p_.box_width / static_cast<double>(ncx_);
+  double ymin = 0, ymax = 0;
+  if (ps.size() > 0) {
+    auto [lo, hi] = std::minmax_element(ps.y.begin(), ps.y.end());
+    ymin = *lo;
+    ymax = *hi;
+  }
+  ymin_ = ymin - 1e-9;
+  cell_h_ = cutoff;
+  ncy_ = static_cast<std::size_t>(std::floor((ymax - ymin_) / cell_h_)) + 1;
+}
+
+std::size_t NeighborBuilder::cell_of(double x, double y) const {
+  auto cx = static_cast<std::size_t>(std::clamp(std::floor(x / cell_w_), 0.0, double(ncx_ - 1)));
+  auto cy = static_cast<std::size_t>(std::clamp(std::floor((y - ymin_) / cell_h_), 0.0, double(ncy_ - 1)));
+  return cy * ncx_ + cx;
+}
+
+const std::vector<std::uint32_t>& NeighborBuilder::cell_order(const Particles& ps) {
+  make_grid(ps);
+  const std::size_t n = ps.size(), ncells = ncx_ * ncy_;
+  cell_of_slot_.resize(n);
+  counts_.assign(ncells + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    cell_of_slot_[i] = static_cast<std::uint32_t>(cell_of(ps.x[i], ps.y[i]));
+    ++counts_[cell_of_slot_[i] + 1];
+  }
+  std::partial_sum(counts_.begin(), counts_.end(), counts_.begin());
+  order_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) order_[counts_[cell_of_slot_[i]]++] = static_cast<std::uint32_t>(i);
+  return order_;
+}
+
+void NeighborBuilder::build(const Particles& ps, VerletList& list) {
+  make_grid(ps);
+  const std::size_t n = ps.size(), ncells = ncx_ * ncy_;
+  // Cell membership of each slot; slots need not be sorted for correctness.
+  cell_of_slot_.resize(n);
+  cell_start_.assign(ncells + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    cell_of_slot_[i] = static_cast<std::uint32_t>(cell_of(ps.x[i], ps.y[i]));
+    ++cell_start_[cell_of_slot_[i] + 1];
+  }
+  std::partial_sum(cell_start_.begin(), cell_start_.end(), cell_start_.begin());
+  order_.resize(n);
+  counts_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) order_[counts_[cell_of_slot_[i]]++] = static_cast<std::uint32_t>(i);
+
+  const double W = p_.box_width, half = 0.5 * W;
+  // Visits the candidate partners j > i of slot i; f(j, shift) for pairs within cutoff.
+  auto for_each_partner = [&](std::size_t i, auto&& f) {
+    const std::size_t c = cell_of_slot_[i];
+    const auto cx = static_cast<std::ptrdiff_t>(c % ncx_), cy = static_cast<std::ptrdiff_t>(c / ncx_);
+    const bool i_mobile = is_mobile(ps.role[i]);
+    for (std::ptrdiff_t dy = -1; dy <= 1; ++dy) {
+      const std::ptrdiff_t yy = cy + dy;
+      if (yy < 0 || yy >= static_cast<std::ptrdiff_t>(ncy_)) continue;
+      for (std::ptrdiff_t dx = -1; dx <= 1; ++dx) {
+        const auto nx = static_cast<std::ptrdiff_t>(ncx_);
+        const std::size_t cc = static_cast<std::size_t>(yy * nx + (cx + dx + nx) % nx);
+        for (std::uint32_t k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
+          const std::uint32_t j = order_[k];
+          if (j <= i || (!i_mobile && !is_mobile(ps.role[j]))) continue;
+          double delx = ps.x[i] - ps.x[j];
+          double shift = 0.0;
+          if (delx > half) shift = W;
+          else if (delx < -half) shift = -W;
+          delx = ps.x[i] - (ps.x[j] + shift);
+          const double dely = ps.y[i] - ps.y[j];
+          const double cut = ps.radius[i] + ps.radius[j] + p_.skin;
+          if (delx * delx + dely * dely < cut * cut) f(j, shift);
+        }
+      }
+    }
+  };
+
+  // Two passes (count, fill) so that rows can be built in parallel and in a
+  // fixed order; partners within a row are sorted for a canonical list.
+  list.offset.assign(n + 1, 0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t count = 0;
+    for_each_partner(i, [&](std::uint32_t, double) { ++count; });
+    list.offset[i + 1] = count;
+  }
+  std::partial_sum(list.offset.begin(), list.offset.end(), list.offset.begin());
+  const std::size_t m = list.offset[n];
+  list.partner.resize(m);
+  list.shift.resize(m);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t k = list.offset[i];
+    for_each_partner(i, [&](std::uint32_t j, double s) {
+      list.partner[k] = j;
+      list.shift[k] = s;
+      ++k;
+    });
+    // Sort the row by partner slot (insertion sort: rows are short).
+    for (std::uint32_t a = list.offset[i] + 1; a < list.offset[i + 1]; ++a)
+      for (std::uint32_t b = a; b > list.offset[i] && list.partner[b - 1] > list.partner[b]; --b) {
+        std::swap(list.partner[b - 1], list.partner[b]);
+        std::swap(list.shift[b - 1], list.shift[b]);
+      }
+  }
+  list.shear.assign(m, contact::Shear{});
+  list.touch.assign(m, 0);
+  list.force.assign(m, contact::PairForce{});
+
+  // Reverse index, in increasing entry order for each partner.
+  list.rev_offset.assign(n + 1, 0);
+  for (std::size_t k = 0; k < m; ++k) ++list.rev_offset[list.partner[k] + 1];
+  std::partial_sum(list.rev_offset.begin(), list.rev_offset.end(), list.rev_offset.begin());
+  list.rev_entry.resize(m);
+  counts_.assign(list.rev_offset.begin(), list.rev_offset.end() - 1);
+  for (std::size_t k = 0; k < m; ++k) list.rev_entry[counts_[list.partner[k]]++] = static_cast<std::uint32_t>(k);
+}
+
+void HistoryCarry::save(const Particles& ps, const VerletList& list) {
+  saved_.clear();
+  const std::size_t n = list.offset.empty() ? 0 : list.offset.size() - 1;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = list.offset[i]; k < list.offset[i + 1]; ++k) {
+      if (!list.touch[k]) continue;
+      const std::uint32_t a = ps.id[i], b = ps.id[list.partner[k]];
+      const contact::Shear s = list.shear[k];
+      saved_.push_back({key(a, b), a < b ? s : contact::Shear{-s.x, -s.y}});
+    }
+  std::sort(saved_.begin(), saved_.end(), [](const Saved& l, const Saved& r) { return l.key < r.key; });
+}
+
+void HistoryCarry::restore(const Particles& ps, VerletList& list) const {
+  if (saved_.empty()) return;
+  const std::size_t n = list.offset.size() - 1;
+  std::size_t found = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = list.offset[i]; k < list.offset[i + 1]; ++k) {
+      const std::uint32_t a = ps.id[i], b = ps.id[list.partner[k]];
+      const std::uint64_t kk = key(a, b);
+      auto it = std::lower_bound(saved_.begin(), saved_.end(), kk,
+                                 [](const Saved& s, std::uint64_t v) { return s.key < v; });
+      if (it == saved_.end() || it->key != kk) continue;
+      list.shear[k] = a < b ? it->s : contact::Shear{-it->s.x, -it->s.y};
+      list.touch[k] = 1;
+      ++found;
+    }
+  // A touching pair is always within the skin, so it must be in the new list.
+  if (found != saved_.size())
+    throw Error(fmt::format("internal error: {} of {} touching contacts were not found after a "
+                            "neighbour rebuild (a grain moved more than half the skin?)",
+                            saved_.size() - found, saved_.size()));
+}
+
+void HistoryCarry::set_saved(std::vector<Saved> s) {
+  saved_ = std::move(s);
+  std::sort(saved_.begin(), saved_.end(), [](const Saved& l, const Saved& r) { return l.key < r.key; });
+}
+
+}  // namespace dragdem::neighbor

@@ -1,0 +1,91 @@
+#pragma once
+// The Verlet neighbour list: a half list (each pair once, owner slot i < j in
+// storage order) in compressed rows, built from a cell grid that is periodic
+// in x. Every entry carries its contact's tangential history and touch flag
+// beside it, and the per-step pair force, so the force pass writes each entry
+// once and a gather pass sums forces per particle in a fixed order: results
+// do not depend on the number of threads.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "contact/hertz_history.hpp"
+#include "core/particles.hpp"
+
+namespace dragdem::neighbor {
+
+struct VerletList {
+  // Entries of slot i are [offset[i], offset[i+1]).
+  std::vector<std::uint32_t> offset;
+  std::vector<std::uint32_t> partner;
+  // Added to x[partner] to get the periodic image nearest the owner. Fixed
+  // between builds because positions are wrapped into the box only at builds.
+  std::vector<double> shift;
+  std::vector<contact::Shear> shear;
+  std::vector<std::uint8_t> touch;
+  std::vector<contact::PairForce> force;
+  // Entries in which slot j is the partner: rev_entry[rev_offset[j]..rev_offset[j+1]).
+  std::vector<std::uint32_t> rev_offset;
+  std::vector<std::uint32_t> rev_entry;
+
+  std::size_t entries() const { return partner.size(); }
+  std::size_t touching() const;
+};
+
+struct GridParams {
+  double box_width = 0;  // periodic length in x; the box is [0, box_width)
+  double skin = 0.3;
+  double max_radius = 0.5;  // largest disk radius, sets the cell size
+};
+
+// Builds the list from the current positions. Pairs of two non-mobile disks
+// (wall, intruder) are left out: nothing integrates their forces.
+class NeighborBuilder {
+ public:
+  explicit NeighborBuilder(GridParams p);
+  const GridParams& params() const { return p_; }
+
+  // Storage order that sorts the particles by cell (stable, so sorting an
+  // already sorted store is the identity). Positions must already be wrapped.
+  const std::vector<std::uint32_t>& cell_order(const Particles& ps);
+  // Fills `list` (offsets, partners, shifts, reverse index); history is left
+  // zero for the caller to carry over.
+  void build(const Particles& ps, VerletList& list);
+
+ private:
+  void make_grid(const Particles& ps);
+  std::size_t cell_of(double x, double y) const;
+
+  GridParams p_;
+  std::size_t ncx_ = 0, ncy_ = 0;
+  double cell_w_ = 0, cell_h_ = 0, ymin_ = 0;
+  std::vector<std::uint32_t> cell_start_;  // size ncells+1 (slots sorted by cell)
+  std::vector<std::uint32_t> cell_of_slot_;
+  std::vector<std::uint32_t> order_;
+  std::vector<std::uint32_t> counts_;
+};
+
+// Keeps touching contacts' history across rebuilds and re-sorts: saved by
+// the stable id pair before a build, restored onto the new entries after it.
+class HistoryCarry {
+ public:
+  void save(const Particles& ps, const VerletList& list);
+  void restore(const Particles& ps, VerletList& list) const;
+  // For checkpoints: the saved contacts as (id_lo, id_hi, shear of lo relative to hi).
+  struct Saved {
+    std::uint64_t key;
+    contact::Shear s;
+  };
+  const std::vector<Saved>& saved() const { return saved_; }
+  void set_saved(std::vector<Saved> s);
+
+  static std::uint64_t key(std::uint32_t a, std::uint32_t b) {
+    const std::uint64_t lo = a < b ? a : b, hi = a < b ? b : a;
+    return (lo << 32) | hi;
+  }
+
+ private:
+  std::vector<Saved> saved_;
+};
+
+}  // namespace dragdem::neighbor

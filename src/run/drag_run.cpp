@@ -1,0 +1,466 @@
+#include "run/drag_run.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <numbers>
+
+#include "analysis/statistics.hpp"
+#include "core/error.hpp"
+#include "core/random.hpp"
+#include "engine/engine.hpp"
+#include "fmt/format.h"
+#include "io/atomic_file.hpp"
+#include "io/lammps_dump.hpp"
+#include "io/table.hpp"
+#include "observe/intruder_probe.hpp"
+#include "run/progress.hpp"
+
+namespace dragdem::run {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+void say(bool quiet, const std::string& s) {
+  if (!quiet) fmt::print(stderr, "{}\n", s);
+}
+
+body::ShapeSpec shape_of(const config::Config& c) {
+  auto s = body::default_shape(c.intruder.shape);
+  if (c.intruder.length_x || c.intruder.length_y)
+    s = body::with_size(s, c.intruder.length_x.value_or(s.length_x), c.intruder.length_y.value_or(s.length_y));
+  return s;
+}
+
+engine::EngineParams engine_params(const config::Config& c, double dt, double width) {
+  engine::EngineParams p;
+  p.contact = c.material.contact;
+  p.dt = dt;
+  p.inertia = c.material.inertia;
+  p.gravity = c.time.gravity;
+  p.box_width = width;
+  p.skin = c.time.skin;
+  p.max_overlap_fraction = c.time.max_overlap;
+  return p;
+}
+
+double top_of(const Particles& ps) {
+  double top = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i) top = std::max(top, ps.y[i] + ps.radius[i]);
+  return top;
+}
+
+// Room above the bed for grains thrown up by a fast intruder.
+double ceiling_for(const Particles& ps, double v, double g) {
+  return top_of(ps) + 100 + (g > 0 ? 2 * (v + 1) * (v + 1) / g : 1000);
+}
+
+io::Checkpoint checkpoint_of(const engine::Engine& e, json meta) {
+  io::Checkpoint ck;
+  ck.meta = std::move(meta);
+  ck.step = e.step_count();
+  ck.dt = e.params().dt;
+  ck.box_width = e.params().box_width;
+  ck.particles = e.particles();
+  ck.x_build = e.x_build();
+  ck.y_build = e.y_build();
+  ck.motion = e.intruder_motion();
+  ck.contacts = e.contacts();
+  return ck;
+}
+
+std::unique_ptr<engine::Engine> engine_from(io::Checkpoint ck, const engine::EngineParams& p) {
+  auto e = std::make_unique<engine::Engine>(std::move(ck.particles), p);
+  e->set_step_count(ck.step);
+  e->set_intruder_motion(ck.motion);
+  e->resume(std::move(ck.x_build), std::move(ck.y_build), std::move(ck.contacts));
+  return e;
+}
+
+void set_threads(int threads) {
+  if (threads > 0) omp_set_num_threads(threads);
+}
+
+json surface_meta(const Particles& ps, double width, const scene::Intruder& in) {
+  const auto s = scene::free_surface(ps, width);
+  return {{"surface_height", s.height}, {"bulk_packing", s.bulk_packing}, {"depth", s.height - in.centre.y}};
+}
+
+}  // namespace
+
+double hertz_contact_time(double meff, double reff, double kn, double v) {
+  const double xi = std::pow(5.0 * meff * v * v / (4.0 * kn * std::sqrt(reff)), 0.4);
+  return 2.943 * xi / v;
+}
+
+TimeStep choose_time_step(const config::Config& c, double impact_speed) {
+  TimeStep ts;
+  ts.impact_speed = impact_speed;
+  double dt = c.time.dt;
+  if (dt > 0) {
+    ts.source = fmt::format("dt = {} set in [time]", dt);
+  } else {
+    const double rho = c.material.density, kn = c.material.contact.kn;
+    const double rmin = 0.5 * c.bed.diameter_min, rmax = 0.5 * c.bed.diameter_max;
+    const double rs = 0.5 * c.intruder.surface_diameter;
+    // The shortest contacts: two of the smallest grains, or the heaviest
+    // grain on the (infinitely massive) intruder or wall.
+    const double t_gg = hertz_contact_time(0.5 * disc_mass(rmin, rho), 0.5 * rmin, kn, impact_speed);
+    const double t_gi = hertz_contact_time(disc_mass(rmax, rho), rmax * rs / (rmax + rs), kn, impact_speed);
+    ts.contact_time = std::min(t_gg, t_gi);
+    dt = ts.contact_time / c.time.contact_steps;
+    ts.source = fmt::format("dt = t_c / {} with the Hertz contact time t_c = {:.4g} at impact speed {:.3g}",
+                            c.time.contact_steps, ts.contact_time, impact_speed);
+  }
+  ts.steps_per_sample = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(c.output.sample_interval / dt - 1e-9)));
+  ts.dt = c.output.sample_interval / static_cast<double>(ts.steps_per_sample);
+  if (c.time.dt > 0 && ts.dt != c.time.dt) {
+    // Respect the user's dt; sample at the nearest whole number of steps.
+    ts.dt = c.time.dt;
+    ts.steps_per_sample = std::max<std::int64_t>(1, std::llround(c.output.sample_interval / c.time.dt));
+  }
+  return ts;
+}
+
+std::string bed_key(const config::Config& c) {
+  // Every key that changes the poured bed, and nothing that does not.
+  const auto& b = c.bed;
+  const auto& m = c.material;
+  const auto s = shape_of(c);
+  const std::string text = fmt::format(
+      "v1|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", b.width, b.grains,
+      b.diameter_min, b.diameter_max, b.wall_diameter, b.packing_fraction, b.pour_spacing, b.settle_ke, b.settle_check,
+      b.settle_max_time, m.contact.kn, m.contact.kt, m.contact.gamma_n, m.contact.gamma_t, m.contact.mu,
+      m.contact.limit_damping, m.density, integrate::to_string(m.inertia), s.id, s.length_x, s.length_y,
+      c.intruder.surface_diameter, c.intruder.depth, c.intruder.y.value_or(-1), c.intruder.x.value_or(-1), c.run.seed,
+      c.time.dt, c.time.contact_steps);
+  std::uint64_t h = 0;
+  for (unsigned char ch : text) h = mix64(h ^ ch);
+  return fmt::format("{:016x}", h);
+}
+
+io::Checkpoint prepare_bed(const config::Config& c, bool quiet) {
+  set_threads(c.run.threads);
+  scene::BedParams bp;
+  bp.width = c.bed.width;
+  bp.grains = c.bed.grains;
+  bp.diameter_min = c.bed.diameter_min;
+  bp.diameter_max = c.bed.diameter_max;
+  bp.wall_diameter = c.bed.wall_diameter;
+  bp.density = c.material.density;
+  bp.packing_fraction = c.bed.packing_fraction;
+  bp.pour_spacing = c.bed.pour_spacing;
+  bp.seed = c.run.seed;
+  scene::Placement pl;
+  pl.shape = shape_of(c);
+  pl.surface_diameter = c.intruder.surface_diameter;
+  pl.x = c.intruder.x;
+  pl.y = c.intruder.y;
+  pl.depth = c.intruder.depth;
+  auto sc = scene::pour(bp, pl);
+
+  // Grains land on the bed at about the free-fall speed from the top of the pour.
+  const double fall = std::max(0.0, top_of(sc.particles) - sc.expected_surface);
+  const double impact = std::max(1.0, std::sqrt(2 * c.time.gravity * fall)) + c.time.impact_margin;
+  const auto ts = choose_time_step(c, impact);
+  auto ep = engine_params(c, ts.dt, c.bed.width);
+  ep.y_ceiling = top_of(sc.particles) + 100;
+  say(quiet, fmt::format("[prepare] pouring {} grains into a {} d wide box around {} (expected surface y = {:.2f}); {}",
+                         c.bed.grains, c.bed.width, pl.shape.id, sc.expected_surface, ts.source));
+  engine::Engine e(std::move(sc.particles), ep);
+  e.setup();
+  scene::SettleParams sp;
+  sp.ke_per_grain = c.bed.settle_ke;
+  sp.check_interval = c.bed.settle_check;
+  sp.max_time = c.bed.settle_max_time;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last = t0;
+  const auto res = scene::settle(e, sp, [&](double t, double ke) {
+    const auto now = std::chrono::steady_clock::now();
+    if (quiet || c.output.progress_every <= 0 ||
+        std::chrono::duration<double>(now - last).count() < c.output.progress_every)
+      return;
+    last = now;
+    say(false, fmt::format("[prepare] settling: t = {:.1f}, kinetic energy per grain {:.3g} (target {:.3g})", t, ke,
+                           c.bed.settle_ke));
+  });
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  json meta = {{"kind", "bed"}, {"intruder", scene::to_json(sc.intruder)}, {"bed_key", bed_key(c)},
+               {"settled", res.settled}, {"settle_time", res.time}, {"ke_per_grain", res.ke_per_grain},
+               {"grains", c.bed.grains}, {"seed", c.run.seed}, {"expected_surface", sc.expected_surface},
+               {"mu", c.material.contact.mu}, {"prepare_wall_seconds", wall}};
+  meta.update(surface_meta(e.particles(), c.bed.width, sc.intruder));
+  say(quiet, fmt::format("[prepare] {} after t = {:.1f} ({:.0f} s): kinetic energy per grain {:.3g}; free surface at y = "
+                         "{:.2f}, bulk packing {:.3f}, intruder depth h = {:.2f} (asked {})",
+                         res.settled ? "settled" : "NOT settled (settle_max_time reached)", res.time, wall,
+                         res.ke_per_grain, meta["surface_height"].get<double>(), meta["bulk_packing"].get<double>(),
+                         meta["depth"].get<double>(), c.intruder.y ? "absolute y" : fmt::format("{}", c.intruder.depth)));
+  return checkpoint_of(e, meta);
+}
+
+io::Checkpoint obtain_bed(const config::Config& c, const RunOptions& opt, std::string& origin) {
+  fs::path file = opt.bed ? *opt.bed : fs::path(c.bed.file);
+  if (!file.empty()) {
+    origin = file.string();
+    auto ck = io::read_checkpoint(file);
+    if (!ck.meta.contains("intruder"))
+      throw Error(fmt::format("bed '{}' has no intruder in its metadata (not a dragdem bed?)", file.string()));
+    return ck;
+  }
+  fs::path cached;
+  if (!c.bed.cache.empty()) {
+    cached = fs::path(c.bed.cache) / fmt::format("bed-{}.ckpt", bed_key(c));
+    if (fs::exists(cached)) {
+      origin = cached.string() + " (cached)";
+      return io::read_checkpoint(cached);
+    }
+  }
+  auto ck = prepare_bed(c, opt.quiet);
+  if (!cached.empty()) {
+    fs::create_directories(cached.parent_path());
+    io::write_checkpoint(cached, ck);
+    origin = cached.string() + " (prepared now)";
+  } else {
+    origin = "prepared now (not cached)";
+  }
+  return ck;
+}
+
+io::Checkpoint import_bed(const fs::path& data, const scene::TypeRoles& roles, bool quiet) {
+  const auto d = io::read_lammps_data(data);
+  auto sc = scene::from_lammps(d, roles, data.string());
+  const double width = d.xhi - d.xlo;
+  engine::EngineParams ep;
+  ep.box_width = width;
+  ep.dt = 1e-4;  // only to build the state; the run chooses its own dt
+  engine::Engine e(std::move(sc.particles), ep);
+  e.setup();
+  json meta = {{"kind", "bed"}, {"intruder", scene::to_json(sc.intruder)}, {"imported_from", data.string()},
+               {"grains", e.particles().count(Role::Grain)}, {"settled", true}};
+  meta.update(surface_meta(e.particles(), width, sc.intruder));
+  say(quiet, fmt::format("[import] {}: {} grains, {} wall disks, {} intruder disks, box width {}; free surface at y = "
+                         "{:.2f}, intruder depth {:.2f}",
+                         data.string(), e.particles().count(Role::Grain), e.particles().count(Role::Wall),
+                         e.particles().count(Role::Intruder), width, meta["surface_height"].get<double>(),
+                         meta["depth"].get<double>()));
+  return checkpoint_of(e, meta);
+}
+
+namespace {
+
+// Per-run sampling state: the time series file, the coarse-grained series
+// for statistics and the theta histograms in chunks of samples.
+struct Recorder {
+  std::unique_ptr<io::TableWriter> series;
+  int stats_bin = 10;
+  std::vector<double> drag, lift, contacts, torque;  // one point per stats_bin samples
+  double acc[4] = {0, 0, 0, 0};
+  int in_bin = 0;
+  std::int64_t samples = 0;
+  std::int64_t chunk_samples = 1;
+  std::vector<observe::ThetaHistogram> chunks;
+
+  void add(const observe::Sample& s) {
+    series->row({s.t, s.x, s.drag, s.lift, s.torque, static_cast<double>(s.contacts)});
+    acc[0] += s.drag;
+    acc[1] += s.lift;
+    acc[2] += s.contacts;
+    acc[3] += s.torque;
+    ++samples;
+    if (++in_bin == stats_bin) {
+      drag.push_back(acc[0] / stats_bin);
+      lift.push_back(acc[1] / stats_bin);
+      contacts.push_back(acc[2] / stats_bin);
+      torque.push_back(acc[3] / stats_bin);
+      std::fill(std::begin(acc), std::end(acc), 0.0);
+      in_bin = 0;
+    }
+  }
+};
+
+json estimate_json(const analysis::Estimate& e) {
+  return {{"mean", e.mean}, {"stderr", e.std_error}, {"tau_int_points", e.tau_int}, {"points", e.samples},
+          {"block_points", e.block_size}, {"plateau", e.plateau_found}};
+}
+
+void write_profile(const fs::path& file, const std::vector<observe::ThetaHistogram>& chunks,
+                   std::int64_t chunk_samples, std::int64_t first_sample, int bins) {
+  observe::ThetaHistogram sum(bins);
+  for (std::size_t k = 0; k < chunks.size(); ++k)
+    if (static_cast<std::int64_t>(k) * chunk_samples >= first_sample) sum.add(chunks[k]);
+  io::TableWriter t(file, {"theta_lo", "theta_hi", "theta", "drag", "lift", "contacts", "drag_fraction"}, false, 10);
+  double total = 0;
+  for (double d : sum.drag) total += d;
+  const double n = static_cast<double>(std::max<std::int64_t>(1, sum.samples));
+  for (int b = 0; b < bins; ++b) {
+    const double lo = -std::numbers::pi + 2 * std::numbers::pi * b / bins, hi = lo + 2 * std::numbers::pi / bins;
+    t.row({lo, hi, 0.5 * (lo + hi), sum.drag[b] / n, sum.lift[b] / n, sum.contacts[b] / n,
+           total != 0 ? sum.drag[b] / total : 0.0});
+  }
+  t.close();
+}
+
+void write_dump(io::DumpWriter& w, const engine::Engine& e) {
+  const Particles& ps = e.particles();
+  std::vector<std::int64_t> ids(ps.size());
+  std::vector<int> types(ps.size());
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    ids[i] = ps.id[i] + 1;
+    types[i] = static_cast<int>(ps.role[i]) + 1;
+  }
+  double ylo = 0, yhi = top_of(ps);
+  io::DumpFrame f{e.step_count(), 0.0, e.params().box_width, ylo, yhi, ids, types, ps.x, ps.y, ps.vx, ps.vy,
+                  ps.radius, ps.omega, ps.fx, ps.fy};
+  w.write(f);
+}
+
+}  // namespace
+
+nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
+  config::Config c = c0;
+  if (opt.output) c.run.output = opt.output->string();
+  if (c.run.output.empty()) c.run.output = (fs::path("runs") / c.run.name).string();
+  if (!(c.intruder.velocity > 0))
+    throw Error(fmt::format("{}: intruder.velocity = {}: a drag run needs a velocity > 0", c.source, c.intruder.velocity));
+  set_threads(c.run.threads);
+  const fs::path dir(c.run.output);
+  fs::create_directories(dir);
+  if (opt.bed) c.bed.file = opt.bed->string();
+
+  std::string origin;
+  auto bed = obtain_bed(c, opt, origin);
+  auto intruder = scene::intruder_from_json(bed.meta.at("intruder"));
+  if (intruder.shape.id != "imported" && intruder.shape.id != shape_of(c).id)
+    throw Error(fmt::format("bed '{}' was prepared for intruder {}, but intruder.shape = \"{}\"", origin,
+                            intruder.shape.id, c.intruder.shape));
+  if (bed.box_width != c.bed.width) {
+    say(opt.quiet, fmt::format("[run] note: the bed is {} d wide; bed.width = {} is ignored", bed.box_width, c.bed.width));
+    c.bed.width = bed.box_width;
+  }
+  io::write_file_atomically(dir / "config.toml", config::to_toml(c));
+
+  const auto ts = choose_time_step(c, c.intruder.velocity + c.time.impact_margin);
+  auto ep = engine_params(c, ts.dt, bed.box_width);
+  ep.y_ceiling = ceiling_for(bed.particles, c.intruder.velocity, c.time.gravity);
+  const json bed_meta = bed.meta;
+  auto e = engine_from(std::move(bed), ep);
+  const std::size_t grains = e->particles().count(Role::Grain);
+  e->set_intruder_velocity(c.intruder.velocity, 0.0);
+  const std::int64_t step0 = e->step_count();
+  const auto total_steps = static_cast<std::int64_t>(std::llround(c.intruder.travel / c.intruder.velocity / ts.dt));
+  say(opt.quiet, fmt::format("[run] {}: {} at v = {}, mu = {}, depth h = {:.2f}, travel {} d: {} steps of dt = {:.4g} "
+                             "({}); bed: {}",
+                             c.run.name, intruder.shape.id, c.intruder.velocity, c.material.contact.mu,
+                             bed_meta.value("depth", 0.0), c.intruder.travel, total_steps, ts.dt, ts.source, origin));
+
+  observe::IntruderProbe probe(intruder, e->particles().size(), c.output.theta_bins);
+  Recorder rec;
+  rec.stats_bin = c.output.stats_bin;
+  const std::int64_t expected = total_steps / ts.steps_per_sample;
+  rec.chunk_samples = std::max<std::int64_t>(rec.stats_bin, (expected / 200 / rec.stats_bin + 1) * rec.stats_bin);
+  const bool gz = c.output.gzip == "yes" || (c.output.gzip == "auto" && expected > 200000);
+  rec.series = std::make_unique<io::TableWriter>(dir / (gz ? "series.csv.gz" : "series.csv"),
+                                                 std::vector<std::string>{"t", "x", "F_D", "F_L", "torque", "N"}, gz, 10);
+  std::unique_ptr<io::DumpWriter> dump;
+  if (c.output.dump_every > 0) dump = std::make_unique<io::DumpWriter>(dir / "dump.lammpstrj");
+
+  json meta = bed_meta;
+  meta["kind"] = "run";
+  auto save = [&](const fs::path& file) {
+    meta["intruder"] = scene::to_json(intruder);
+    io::write_checkpoint(file, checkpoint_of(*e, meta));
+  };
+
+  Progress progress("drag", total_steps, ts.dt, grains, opt.quiet ? 0.0 : c.output.progress_every);
+  auto last_ckpt = std::chrono::steady_clock::now();
+  double output_seconds = 0;
+  std::string failure;
+  try {
+    for (std::int64_t k = 1; k <= total_steps; ++k) {
+      e->step();
+      if (k % ts.steps_per_sample == 0) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const std::size_t chunk = static_cast<std::size_t>(rec.samples / rec.chunk_samples);
+        if (chunk >= rec.chunks.size()) rec.chunks.emplace_back(c.output.theta_bins);
+        auto s = probe.measure(*e, rec.chunks[chunk]);
+        s.t = e->time() - static_cast<double>(step0) * ts.dt;
+        rec.add(s);
+        output_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      }
+      if (dump && k % c.output.dump_every == 0) write_dump(*dump, *e);
+      if (c.output.checkpoint_every > 0 &&
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - last_ckpt).count() > c.output.checkpoint_every) {
+        rec.series->flush();
+        save(dir / "checkpoint.ckpt");
+        last_ckpt = std::chrono::steady_clock::now();
+      }
+      progress.update(k);
+    }
+  } catch (const SimulationError& err) {
+    failure = err.what();
+  }
+  const double wall = progress.elapsed();
+  if (failure.empty()) progress.finish(total_steps);
+  rec.series->close();
+  if (dump) dump->close();
+
+  // Steady state from the drag series, then every mean over that window.
+  json summary;
+  summary["dragdem_version"] = "0.1.0";
+  summary["name"] = c.run.name;
+  summary["shape"] = intruder.shape.id;
+  summary["mu"] = c.material.contact.mu;
+  summary["velocity"] = c.intruder.velocity;
+  summary["depth"] = bed_meta.value("depth", 0.0);
+  summary["depth_requested"] = c.intruder.y ? json(nullptr) : json(c.intruder.depth);
+  summary["surface_height"] = bed_meta.value("surface_height", 0.0);
+  summary["bed"] = origin;
+  summary["grains"] = grains;
+  summary["particles"] = e->particles().size();
+  summary["dt"] = ts.dt;
+  summary["dt_source"] = ts.source;
+  summary["inertia"] = integrate::to_string(c.material.inertia);
+  summary["steps"] = e->step_count() - step0;
+  summary["samples"] = rec.samples;
+  summary["sample_interval"] = static_cast<double>(ts.steps_per_sample) * ts.dt;
+  summary["stats_bin_samples"] = rec.stats_bin;
+  summary["threads"] = omp_get_max_threads();
+  summary["wall_seconds"] = wall;
+  const auto steps_done = static_cast<double>(e->step_count() - step0);
+  summary["ns_per_grain_step"] = steps_done > 0 ? wall * 1e9 / (steps_done * static_cast<double>(grains)) : 0.0;
+  const auto& pr = e->profile();
+  summary["profile_seconds"] = {{"integrate", pr.integrate}, {"neighbor", pr.neighbor}, {"pair", pr.pair},
+                                {"gather", pr.gather}, {"output", output_seconds}, {"neighbor_builds", pr.builds}};
+  summary["status"] = failure.empty() ? "ok" : "failed";
+  if (!failure.empty()) summary["error"] = failure;
+  json stats;
+  if (rec.drag.size() >= 8) {
+    const auto ss = analysis::mser_truncation(rec.drag);
+    const std::int64_t first_sample = static_cast<std::int64_t>(ss.start) * rec.stats_bin;
+    summary["steady_state"] = {{"reached", ss.reached}, {"start_sample", first_sample},
+                               {"start_time", static_cast<double>(first_sample) * ts.steps_per_sample * ts.dt},
+                               {"end_time", static_cast<double>(rec.samples) * ts.steps_per_sample * ts.dt},
+                               {"method", "MSER-5 on the drag, means with block-averaged standard errors"}};
+    stats["F_D"] = estimate_json(analysis::steady_mean(rec.drag, ss.start));
+    stats["F_L"] = estimate_json(analysis::steady_mean(rec.lift, ss.start));
+    stats["N"] = estimate_json(analysis::steady_mean(rec.contacts, ss.start));
+    stats["torque"] = estimate_json(analysis::steady_mean(rec.torque, ss.start));
+    write_profile(dir / "profile_theta.csv", rec.chunks, rec.chunk_samples, first_sample, c.output.theta_bins);
+  } else {
+    summary["steady_state"] = {{"reached", false}, {"reason", "fewer than 8 statistics points: run longer"}};
+  }
+  summary["means"] = stats;
+  if (failure.empty()) save(dir / "final.ckpt");
+  io::write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
+  if (!failure.empty())
+    throw SimulationError(failure + fmt::format("\nThe outputs so far are in {}; the last good checkpoint (if any) is "
+                                                "{}.",
+                                                dir.string(), (dir / "checkpoint.ckpt").string()));
+  return summary;
+}
+
+}  // namespace dragdem::run

@@ -1,0 +1,58 @@
+#pragma once
+// A drag run from a configuration: prepare (or reuse) a settled bed, drag
+// the intruder at constant velocity, sample it, and write the run directory:
+//   config.toml          the resolved configuration (every default filled in)
+//   series.csv[.gz]      t, x, F_D, F_L, torque, N every sampling interval
+//   summary.json         steady-state means with standard errors, dt, timing
+//   profile_theta.csv    drag, lift and contacts per contact angle (steady state)
+//   final.ckpt           the final state (checkpoint.ckpt while running)
+//   dump.lammpstrj       LAMMPS text dump frames, if output.dump_every > 0
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "config/config.hpp"
+#include "io/checkpoint.hpp"
+#include "nlohmann/json.hpp"
+#include "scene/scene.hpp"
+
+namespace dragdem::run {
+
+// The Hertz contact duration of a head-on impact at speed v for effective
+// mass m and effective radius R: t_c = 2.943 (5 m v^2 / (4 kn sqrt(R)))^(2/5) / v.
+double hertz_contact_time(double meff, double reff, double kn, double v);
+
+struct TimeStep {
+  double dt = 0;
+  double contact_time = 0;  // t_c at impact_speed (0 when dt was set by the user)
+  double impact_speed = 0;
+  std::int64_t steps_per_sample = 1;
+  std::string source;  // how dt was chosen, for the log and the summary
+};
+// dt from [time] (or from the Hertz contact time of the heaviest grain
+// against the intruder), adjusted down so the sampling interval is a whole
+// number of steps.
+TimeStep choose_time_step(const config::Config& c, double impact_speed);
+
+struct RunOptions {
+  std::optional<std::filesystem::path> bed;     // overrides bed.file
+  std::optional<std::filesystem::path> output;  // overrides run.output
+  bool quiet = false;
+};
+
+// Pours and settles a bed for this configuration; returns it as a checkpoint
+// (meta.kind = "bed", with the intruder, the free surface and the achieved depth).
+io::Checkpoint prepare_bed(const config::Config& c, bool quiet);
+// The bed a run uses: the given file, else the cache (by a hash of the
+// bed-defining keys), else a freshly prepared one (saved to the cache).
+io::Checkpoint obtain_bed(const config::Config& c, const RunOptions& opt, std::string& origin);
+// A LAMMPS data file imported as a bed checkpoint.
+io::Checkpoint import_bed(const std::filesystem::path& data, const scene::TypeRoles& roles, bool quiet);
+
+// Runs the drag and writes the run directory; returns the summary.
+nlohmann::json run_drag(const config::Config& c, const RunOptions& opt);
+
+// The key under which a bed is cached: a hash of every key that shapes the bed.
+std::string bed_key(const config::Config& c);
+
+}  // namespace dragdem::run

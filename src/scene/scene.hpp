@@ -1,0 +1,94 @@
+#pragma once
+// The scene: a periodic box with a bottom wall of fixed disks, a rigid
+// intruder of surface disks and a bed of polydisperse grains poured around
+// it; settling, the free surface, and conversion from LAMMPS data files.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "body/shapes.hpp"
+#include "core/particles.hpp"
+#include "core/vec2.hpp"
+#include "engine/engine.hpp"
+#include "io/lammps_data.hpp"
+#include "nlohmann/json.hpp"
+
+namespace dragdem::scene {
+
+// The intruder as a rigid body: its surface disks (by stable id) and their
+// offsets from the centre of mass, which is where theta is measured from.
+struct Intruder {
+  body::ShapeSpec shape;
+  double surface_diameter = 1.0;
+  Vec2 centre;  // at the start of the current motion (unwrapped x)
+  std::vector<std::uint32_t> disk_ids;
+  std::vector<Vec2> offsets;
+};
+nlohmann::json to_json(const Intruder& in);
+Intruder intruder_from_json(const nlohmann::json& j);
+
+struct BedParams {
+  double width = 40;
+  int grains = 1000;
+  double diameter_min = 0.9, diameter_max = 1.1;
+  double wall_diameter = 1.0;
+  double density = 1.0;
+  double packing_fraction = 0.82;  // guess for the expected free surface
+  double pour_spacing = 1.4;       // vertical lattice spacing of the pour, in d_max
+  std::uint64_t seed = 1;
+};
+
+struct Placement {
+  body::ShapeSpec shape;
+  double surface_diameter = 1.0;
+  std::optional<double> x;  // default: a quarter of the box width
+  std::optional<double> y;  // absolute; default: expected surface - depth
+  double depth = 12;
+};
+
+struct Scene {
+  Particles particles;
+  Intruder intruder;
+  double expected_surface = 0;
+};
+
+// The bottom wall plus the intruder at its place, plus the grains at random
+// non-overlapping positions of a jittered lattice above the wall that skips
+// the intruder, at rest, ready to fall.
+Scene pour(const BedParams& bed, const Placement& place);
+
+// The height of the free surface: the highest y where the packing fraction
+// (averaged over the width, in slabs of `bin`) is still half its bulk value,
+// the bulk being the median over the lower part of the bed.
+struct Surface {
+  double height = 0;
+  double bulk_packing = 0;
+};
+Surface free_surface(const Particles& ps, double width, double bin = 0.5);
+
+struct SettleParams {
+  double ke_per_grain = 1e-6;  // settled below this ...
+  double height_change = 1e-3; // ... and when the mean grain height moves less than this per check
+  double check_interval = 0.5;
+  double max_time = 400;
+};
+struct SettleResult {
+  bool settled = false;
+  double time = 0;
+  double ke_per_grain = 0;
+};
+// Progress callback: (simulated time so far, kinetic energy per grain).
+using SettleProgress = std::function<void(double, double)>;
+SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleProgress& progress = {});
+
+// A LAMMPS data file as a scene: atom types mapped to roles; grains keep
+// positions, velocities, spins and diameters (masses as LAMMPS computes
+// them); intruder disks become one rigid intruder centred on their centroid.
+struct TypeRoles {
+  std::vector<int> grain, wall, intruder;
+};
+Scene from_lammps(const io::LammpsData& data, const TypeRoles& roles, const std::string& file);
+
+}  // namespace dragdem::scene

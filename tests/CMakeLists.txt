@@ -1,0 +1,27 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# dragdem_test(NAME SOURCES a.cpp... LIBS dragdem_<layer>...) builds one
+# GoogleTest executable against the layers it tests and registers its tests
+# with CTest. Tests find fixtures via DRAGDEM_FIXTURES, examples via
+# DRAGDEM_EXAMPLES and the command-line program via DRAGDEM_CLI.
+function(dragdem_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} dragdem_options GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    DRAGDEM_FIXTURES="${PROJECT_SOURCE_DIR}/tests/fixtures"
+    DRAGDEM_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
+    DRAGDEM_CLI="$<TARGET_FILE:dragdem_cli>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(contact)
+add_subdirectory(neighbor)
+add_subdirectory(body)
+add_subdirectory(engine)
+add_subdirectory(scene)
+add_subdirectory(io)
+add_subdirectory(analysis)
+add_subdirectory(cli)
