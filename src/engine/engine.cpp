@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 #include "fmt/format.h"
 
 namespace dragdem::engine {
@@ -102,7 +103,7 @@ bool Engine::needs_rebuild() const {
   const double trigger = 0.25 * params_.skin * params_.skin;
   const std::size_t n = ps_.size();
   bool flag = false;
-#pragma omp parallel for schedule(static) reduction(|| : flag)
+#pragma omp parallel for schedule(static) reduction(|| : flag) if (use_threads(n))
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = ps_.x[i] - x_build_[i], dy = ps_.y[i] - y_build_[i];
     // Written so that a NaN position also triggers (and is caught there).
@@ -163,7 +164,7 @@ void Engine::pair_pass(bool update_history) {
   const std::size_t n = ps_.size();
   double worst = 0;
   auto& L = list_;
-#pragma omp parallel for schedule(static) reduction(max : worst)
+#pragma omp parallel for schedule(static) reduction(max : worst) if (use_threads(n))
   for (std::size_t i = 0; i < n; ++i) {
     const double xi = ps_.x[i], yi = ps_.y[i], ri = ps_.radius[i];
     const bool i_mobile = is_mobile(ps_.role[i]);
@@ -194,7 +195,7 @@ void Engine::pair_pass(bool update_history) {
 void Engine::gather_pass() {
   const std::size_t n = ps_.size();
   const auto& L = list_;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (use_threads(n))
   for (std::size_t p = 0; p < n; ++p) {
     double fx = 0, fy = 0, tq = 0;
     const double r = ps_.radius[p];

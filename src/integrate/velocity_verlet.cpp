@@ -1,6 +1,7 @@
 #include "integrate/velocity_verlet.hpp"
 
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 
 namespace dragdem::integrate {
 
@@ -16,7 +17,7 @@ void initial_integrate(Particles& ps, const VerletParams& p) {
   const double dtv = p.dt, dtf = 0.5 * p.dt;
   const double dtfrotate = dtf / inertia_factor(p.inertia);
   const std::size_t n = ps.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (use_threads(n))
   for (std::size_t i = 0; i < n; ++i) {
     if (!is_mobile(ps.role[i])) continue;
     const double dtfm = dtf / ps.mass[i];
@@ -33,7 +34,7 @@ void final_integrate(Particles& ps, const VerletParams& p) {
   const double dtf = 0.5 * p.dt;
   const double dtfrotate = dtf / inertia_factor(p.inertia);
   const std::size_t n = ps.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (use_threads(n))
   for (std::size_t i = 0; i < n; ++i) {
     if (!is_mobile(ps.role[i])) continue;
     const double dtfm = dtf / ps.mass[i];
@@ -46,7 +47,7 @@ void final_integrate(Particles& ps, const VerletParams& p) {
 
 void add_gravity(Particles& ps, double g) {
   const std::size_t n = ps.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (use_threads(n))
   for (std::size_t i = 0; i < n; ++i)
     if (is_mobile(ps.role[i])) ps.fy[i] += ps.mass[i] * -g;
 }

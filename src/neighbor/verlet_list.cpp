@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 #include "fmt/format.h"
 
 namespace dragdem::neighbor {
@@ -15,7 +16,9 @@ std::size_t VerletList::touching() const {
 
 NeighborBuilder::NeighborBuilder(GridParams p) : p_(p) {
   const double cutoff = 2 * p_.max_radius + p_.skin;
-  if (!(p_.box_width >= 3 * cutoff))
+  // The same expression as make_grid(): fewer than 3 cells across would make
+  // the periodic stencil visit a column twice.
+  if (!(std::floor(p_.box_width / cutoff) >= 3))
     throw Error(fmt::format(
         "box width {} is too small: the periodic cell grid needs at least 3 cells of {} "
         "(2 * largest radius + skin)",
@@ -104,7 +107,7 @@ void NeighborBuilder::build(const Particles& ps, VerletList& list) {
   // Two passes (count, fill) so that rows can be built in parallel and in a
   // fixed order; partners within a row are sorted for a canonical list.
   list.offset.assign(n + 1, 0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (use_threads(n))
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t count = 0;
     for_each_partner(i, [&](std::uint32_t, double) { ++count; });
@@ -114,7 +117,7 @@ void NeighborBuilder::build(const Particles& ps, VerletList& list) {
   const std::size_t m = list.offset[n];
   list.partner.resize(m);
   list.shift.resize(m);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (use_threads(n))
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t k = list.offset[i];
     for_each_partner(i, [&](std::uint32_t j, double s) {

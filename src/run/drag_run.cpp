@@ -36,18 +36,6 @@ body::ShapeSpec shape_of(const config::Config& c) {
   return s;
 }
 
-engine::EngineParams engine_params(const config::Config& c, double dt, double width) {
-  engine::EngineParams p;
-  p.contact = c.material.contact;
-  p.dt = dt;
-  p.inertia = c.material.inertia;
-  p.gravity = c.time.gravity;
-  p.box_width = width;
-  p.skin = c.time.skin;
-  p.max_overlap_fraction = c.time.max_overlap;
-  return p;
-}
-
 double top_of(const Particles& ps) {
   double top = 0;
   for (std::size_t i = 0; i < ps.size(); ++i) top = std::max(top, ps.y[i] + ps.radius[i]);
@@ -73,14 +61,6 @@ io::Checkpoint checkpoint_of(const engine::Engine& e, json meta) {
   return ck;
 }
 
-std::unique_ptr<engine::Engine> engine_from(io::Checkpoint ck, const engine::EngineParams& p) {
-  auto e = std::make_unique<engine::Engine>(std::move(ck.particles), p);
-  e->set_step_count(ck.step);
-  e->set_intruder_motion(ck.motion);
-  e->resume(std::move(ck.x_build), std::move(ck.y_build), std::move(ck.contacts));
-  return e;
-}
-
 void set_threads(int threads) {
   if (threads > 0) omp_set_num_threads(threads);
 }
@@ -91,6 +71,26 @@ json surface_meta(const Particles& ps, double width, const scene::Intruder& in) 
 }
 
 }  // namespace
+
+engine::EngineParams engine_params(const config::Config& c, double dt, double width) {
+  engine::EngineParams p;
+  p.contact = c.material.contact;
+  p.dt = dt;
+  p.inertia = c.material.inertia;
+  p.gravity = c.time.gravity;
+  p.box_width = width;
+  p.skin = c.time.skin;
+  p.max_overlap_fraction = c.time.max_overlap;
+  return p;
+}
+
+std::unique_ptr<engine::Engine> engine_from(io::Checkpoint ck, const engine::EngineParams& p) {
+  auto e = std::make_unique<engine::Engine>(std::move(ck.particles), p);
+  e->set_step_count(ck.step);
+  e->set_intruder_motion(ck.motion);
+  e->resume(std::move(ck.x_build), std::move(ck.y_build), std::move(ck.contacts));
+  return e;
+}
 
 double hertz_contact_time(double meff, double reff, double kn, double v) {
   const double xi = std::pow(5.0 * meff * v * v / (4.0 * kn * std::sqrt(reff)), 0.4);

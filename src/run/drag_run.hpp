@@ -8,10 +8,12 @@
 //   final.ckpt           the final state (checkpoint.ckpt while running)
 //   dump.lammpstrj       LAMMPS text dump frames, if output.dump_every > 0
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 
 #include "config/config.hpp"
+#include "engine/engine.hpp"
 #include "io/checkpoint.hpp"
 #include "nlohmann/json.hpp"
 #include "scene/scene.hpp"
@@ -48,6 +50,11 @@ io::Checkpoint prepare_bed(const config::Config& c, bool quiet);
 io::Checkpoint obtain_bed(const config::Config& c, const RunOptions& opt, std::string& origin);
 // A LAMMPS data file imported as a bed checkpoint.
 io::Checkpoint import_bed(const std::filesystem::path& data, const scene::TypeRoles& roles, bool quiet);
+
+// The engine parameters a configuration asks for, with this dt and box width.
+engine::EngineParams engine_params(const config::Config& c, double dt, double width);
+// An engine that continues a checkpoint exactly (see Engine::resume).
+std::unique_ptr<engine::Engine> engine_from(io::Checkpoint ck, const engine::EngineParams& p);
 
 // Runs the drag and writes the run directory; returns the summary.
 nlohmann::json run_drag(const config::Config& c, const RunOptions& opt);

@@ -164,8 +164,16 @@ Surface free_surface(const Particles& ps, double width, double bin) {
   }
   for (double& p : phi) p /= width * bin;
   Surface s;
-  // Bulk: the median over 20%..60% of the bed height (robust to the intruder's hole).
-  std::vector<double> bulk(phi.begin() + static_cast<long>(nb / 5), phi.begin() + static_cast<long>(3 * nb / 5));
+  // Bulk: the median over 20%..60% of the bed height (robust to the
+  // intruder's hole) of the profile smoothed over 2 d, so that the layering
+  // of grains near a flat wall does not bias it.
+  const auto w = static_cast<std::size_t>(std::max(1.0, std::round(2.0 / bin)));
+  std::vector<double> bulk;
+  for (std::size_t b = nb / 5; b + w <= 3 * nb / 5; ++b) {
+    double m = 0;
+    for (std::size_t k = 0; k < w; ++k) m += phi[b + k];
+    bulk.push_back(m / static_cast<double>(w));
+  }
   if (bulk.empty()) return s;
   std::nth_element(bulk.begin(), bulk.begin() + static_cast<long>(bulk.size() / 2), bulk.end());
   s.bulk_packing = bulk[bulk.size() / 2];

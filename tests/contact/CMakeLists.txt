@@ -1,1 +1,2 @@
-# Tests of the contact layer.
+dragdem_test(test_contact_lammps SOURCES test_lammps_fixtures.cpp LIBS dragdem_engine nlohmann_json::nlohmann_json)
+dragdem_test(test_contact_physics SOURCES test_physics.cpp LIBS dragdem_engine)

@@ -1,1 +1,1 @@
-# Tests of the engine layer.
+dragdem_test(test_engine SOURCES test_engine.cpp LIBS dragdem_run)

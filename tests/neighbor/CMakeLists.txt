@@ -1,1 +1,1 @@
-# Tests of the neighbor layer.
+dragdem_test(test_neighbor SOURCES test_neighbor.cpp LIBS dragdem_neighbor)

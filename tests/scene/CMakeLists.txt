@@ -1,1 +1,1 @@
-# Tests of the scene layer.
+dragdem_test(test_scene SOURCES test_scene.cpp test_drag_end_to_end.cpp LIBS dragdem_run)

@@ -1,0 +1,34 @@
+# dragdem: the two set-up commands of the README, and a few conveniences.
+#   make demo   install missing Debian packages, build (Release), run examples/demo.toml
+#   make test   install missing Debian packages, build, run the whole test suite
+#   make bench  build and run the benchmark of the reference system
+JOBS ?= $(shell nproc)
+SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
+# Everything the build, the tests and the tools need, from Debian only.
+DEBS := cmake make g++ pkg-config libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev \
+        zlib1g-dev libgtest-dev libbenchmark-dev python3
+
+.PHONY: deps build demo test bench clean
+
+deps:
+	@missing=$$(for p in $(DEBS); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "make: installing missing Debian packages:" $$missing; \
+	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq $$missing; \
+	fi
+
+build: deps
+	cmake --preset release >/dev/null
+	cmake --build --preset release -j $(JOBS)
+
+demo: build
+	./build/release/dragdem run examples/demo.toml
+
+test: build
+	ctest --preset release -j $(JOBS)
+
+bench: build
+	./build/release/bench/bench_reference
+
+clean:
+	rm -rf build
