@@ -30,7 +30,8 @@ struct Common {
 void add_common(CLI::App* app, Common& c) {
   app->add_option("config", c.config, "configuration file (TOML); see examples/demo.toml")->required()->check(CLI::ExistingFile);
   app->add_option("--set", c.sets, "override one key, e.g. --set intruder.velocity=5 (repeatable)");
-  app->add_option("-j,--threads", c.threads, "OpenMP threads (default: run.threads, 0 = all cores)");
+  app->add_option("-j,--threads", c.threads, "OpenMP threads (default: run.threads, 0 = all cores)")
+      ->check(CLI::Range(0, 1024));
   app->add_flag("-q,--quiet", c.quiet, "no progress lines");
 }
 
@@ -56,8 +57,9 @@ void print_summary(const nlohmann::json& s, const std::string& dir) {
              ss.at("end_time").get<double>(),
              ss.at("reached").get<bool>() ? "" : "  (WARNING: not reached; the means below include the transient)");
   auto line = [&](const char* name, const char* key) {
-    fmt::print("  {:<12} {:>10.4g} ± {:.2g}\n", name, m.at(key).at("mean").get<double>(),
-               m.at(key).at("stderr").get<double>());
+    const auto& e = m.at(key);
+    fmt::print("  {:<12} {:>10.4g} ± {:.2g}{}\n", name, e.at("mean").get<double>(), e.at("stderr").get<double>(),
+               e.at("plateau").get<bool>() ? "" : "  (no blocking plateau: the error may be underestimated; run longer)");
   };
   line("drag F_D", "F_D");
   line("lift F_L", "F_L");
@@ -104,7 +106,13 @@ int main(int argc, char** argv) {
   auto* show = app.add_subcommand("config", "print the fully resolved configuration (every default filled in)");
   add_common(show, show_opts);
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version are "errors" with exit code 0; everything else is bad input.
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 1;
+  }
   try {
     if (*run) {
       run::RunOptions o;

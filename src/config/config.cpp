@@ -1,6 +1,7 @@
 #include "config/config.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -30,17 +31,29 @@ struct Field {
   throw Error(fmt::format("{} = {}: expected {}", where, value, expect));
 }
 
+// A value as a TOML literal, numbers in their shortest round-trip form.
 std::string show(const toml::node& n) {
   std::ostringstream os;
-  if (n.is_string()) os << '"' << *n.value<std::string>() << '"';
-  else if (n.is_table()) os << "a table";
-  else if (n.is_array()) os << "an array";
-  else n.visit([&](auto&& v) { os << v; });
+  if (n.is_floating_point()) {
+    std::string t = fmt::format("{}", *n.value<double>());
+    if (t.find_first_of(".eEn") == std::string::npos) t += ".0";  // TOML floats need a '.' or exponent
+    return t;
+  }
+  if (n.is_string()) {
+    std::string t = "\"";
+    const std::string v = *n.value<std::string>();  // a copy: the optional is a temporary
+    for (char ch : v) {
+      if (ch == '"' || ch == '\\') t += '\\';
+      if (ch == '\n') { t += "\\n"; continue; }
+      t += ch;
+    }
+    return t + "\"";
+  }
+  if (n.is_table()) return "a table";
+  if (n.is_array()) return "an array";
+  n.visit([&](auto&& v) { os << v; });
   return os.str();
 }
-
-using DoubleRef = std::function<double&(Config&)>;
-using CDoubleRef = std::function<const double&(const Config&)>;
 
 std::string range_text(double lo, double hi, bool lo_open) {
   if (hi == kInf) return fmt::format("a number {} {}", lo_open ? ">" : ">=", lo);
@@ -264,6 +277,17 @@ Config parse_config(const std::string& text, const std::string& source) {
   const auto sections = section_names();
   for (auto&& [skey, snode] : root) {
     const std::string sname(skey.str());
+    const bool known = std::find(sections.begin(), sections.end(), sname) != sections.end();
+    if (known && !snode.is_table()) throw Error(fmt::format("{}: '{}' must be a table ([{}])", source, sname, sname));
+    if (!snode.is_table()) {
+      // A key outside any section: say which section has it.
+      std::string where;
+      for (const auto& f : fields())
+        if (f.key == sname) where += (where.empty() ? "" : ", ") + fmt::format("[{}] {}", f.section, f.key);
+      throw Error(fmt::format("{}: key '{}' is outside any section{}", source, sname,
+                              where.empty() ? "; every key belongs to a section such as [intruder]"
+                                            : fmt::format(" (did you mean {}?)", where)));
+    }
     if (std::find(sections.begin(), sections.end(), sname) == sections.end())
       throw Error(unknown_message(source, "section", sname, nearest(sname, sections), sections));
     const auto* table = snode.as_table();
@@ -293,39 +317,51 @@ Config load_config(const std::filesystem::path& file) {
 }
 
 std::string to_toml(const Config& c) {
-  toml::table root;
-  for (const auto& s : section_names()) root.insert_or_assign(s, toml::table{});
-  for (const auto& f : fields()) f.write(c, *root[f.section].as_table());
-  std::ostringstream os;
-  os << "# dragdem resolved configuration: every key, defaults filled in\n" << root << "\n";
-  return os.str();
+  // Written by hand (not toml++'s printer) so numbers take their shortest
+  // round-trip form: mu = 0.1, not 0.10000000000000001.
+  std::string out = "# dragdem resolved configuration: every key, defaults filled in\n";
+  for (const auto& s : section_names()) {
+    toml::table t;
+    for (const auto& f : fields())
+      if (f.section == s) f.write(c, t);
+    out += fmt::format("\n[{}]\n", s);
+    for (const auto& f : fields())
+      if (f.section == s && t.contains(f.key)) out += fmt::format("{} = {}\n", f.key, show(*t.get(f.key)));
+  }
+  return out;
 }
 
 void apply_override(Config& c, const std::string& assignment) {
+  const std::string what = "--set " + assignment;
   const auto eq = assignment.find('=');
   const auto dot = assignment.find('.');
-  if (eq == std::string::npos || dot == std::string::npos || dot > eq)
-    throw Error(fmt::format("--set '{}': expected section.key=value, e.g. intruder.velocity=5", assignment));
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq || assignment.find('\n') != std::string::npos)
+    throw Error(fmt::format("{}: expected section.key=value on one line, e.g. --set intruder.velocity=5", what));
   const std::string section = assignment.substr(0, dot), key = assignment.substr(dot + 1, eq - dot - 1);
-  std::string value = assignment.substr(eq + 1);
-  // Parse the value as TOML; a bare word is taken as a string.
+  const std::string value = assignment.substr(eq + 1);
+  auto is_name = [](const std::string& w) {
+    return !w.empty() && std::all_of(w.begin(), w.end(), [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_'; });
+  };
+  if (!is_name(section) || !is_name(key))
+    throw Error(fmt::format("{}: '{}.{}' is not a section.key name (letters, digits and _ only)", what, section, key));
+  const auto names = section_names();
+  if (std::find(names.begin(), names.end(), section) == names.end())
+    throw Error(unknown_message(what, "section", section, nearest(section, names), names));
+  // The value as TOML; a bare word is taken as a string.
   toml::table t;
   try {
-    t = toml::parse(fmt::format("[{}]\n{} = {}\n", section, key, value));
+    t = toml::parse(fmt::format("v = {}\n", value));
   } catch (const toml::parse_error&) {
-    t = toml::parse(fmt::format("[{}]\n{} = \"{}\"\n", section, key, value));
+    if (value.find_first_of("\"\\") != std::string::npos)
+      throw Error(fmt::format("{}: the value {} is not a valid TOML value", what, value));
+    t = toml::parse(fmt::format("v = \"{}\"\n", value));
   }
   auto base = toml::parse(to_toml(c));
-  auto* table = base[section].as_table();
-  if (!table) {
-    const auto names = section_names();
-    throw Error(unknown_message("--set " + assignment, "section", section, nearest(section, names), names));
-  }
-  table->insert_or_assign(key, *t[section][key].node());
+  base[section].as_table()->insert_or_assign(key, *t.get("v"));
   std::ostringstream os;
   os << base;
   const std::string src = c.source;
-  c = parse_config(os.str(), src + " with --set " + assignment);
+  c = parse_config(os.str(), src + " with " + what);
   c.source = src;
 }
 

@@ -2,7 +2,9 @@
 // The one exception type of the library. Library code never ends the process:
 // it throws, and the command line turns the message into an exit code.
 #include <stdexcept>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace dragdem {
 
@@ -16,7 +18,13 @@ class Error : public std::runtime_error {
 // checkpoint and report advice.
 class SimulationError : public Error {
  public:
-  using Error::Error;
+  explicit SimulationError(const std::string& what, std::vector<std::uint32_t> particles = {})
+      : Error(what), particles_(std::move(particles)) {}
+  // Stable ids of the particles involved, if any.
+  const std::vector<std::uint32_t>& particles() const { return particles_; }
+
+ private:
+  std::vector<std::uint32_t> particles_;
 };
 
 }  // namespace dragdem

@@ -228,7 +228,8 @@ void Engine::report_overlap() const {
             "step {}: particles {} and {} overlap by {:.3g} of the smaller radius (limit {}); "
             "the time step dt = {} is too large for the impact speeds here: use a smaller dt "
             "(e.g. half) or a larger [time] contact_steps",
-            step_, ps_.id[i], ps_.id[j], frac, params_.max_overlap_fraction, params_.dt));
+            step_, ps_.id[i], ps_.id[j], frac, params_.max_overlap_fraction, params_.dt),
+            {ps_.id[i], ps_.id[j]});
     }
   throw SimulationError(fmt::format("step {}: overlap above the limit", step_));
 }

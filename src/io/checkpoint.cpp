@@ -130,11 +130,12 @@ Checkpoint decode_checkpoint(const std::string& bytes, const std::string& name) 
   if (bytes.size() < header + 4) throw Error(fmt::format("checkpoint '{}' is truncated ({} bytes)", name, bytes.size()));
   Reader h(bytes.data() + sizeof kMagic, header - sizeof kMagic, name);
   const auto version = h.get<std::uint32_t>();
-  h.get<std::uint32_t>();
+  const auto flags = h.get<std::uint32_t>();
   const auto payload = h.get<std::uint64_t>();
   if (version != kCheckpointVersion)
     throw Error(fmt::format("checkpoint '{}' has format version {}; this dragdem reads version {}", name, version,
                             kCheckpointVersion));
+  if (flags != 0) throw Error(fmt::format("checkpoint '{}' has unknown flags 0x{:08x} (this dragdem writes 0)", name, flags));
   if (payload != bytes.size() - header - 4)
     throw Error(fmt::format("checkpoint '{}' is truncated or padded: header says {} payload bytes, file has {}", name,
                             payload, bytes.size() - header - std::min<std::size_t>(4, bytes.size() - header)));

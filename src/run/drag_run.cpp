@@ -7,6 +7,7 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <span>
 
 #include "analysis/statistics.hpp"
 #include "core/error.hpp"
@@ -237,8 +238,19 @@ io::Checkpoint import_bed(const fs::path& data, const scene::TypeRoles& roles, b
   engine::EngineParams ep;
   ep.box_width = width;
   ep.dt = 1e-4;  // only to build the state; the run chooses its own dt
+  ep.y_floor = d.ylo - 1;
+  ep.y_ceiling = d.yhi + 1000;
   engine::Engine e(std::move(sc.particles), ep);
-  e.setup();
+  try {
+    e.setup();
+  } catch (const SimulationError& err) {
+    // Particle k of the store is atom k of the file's Atoms section.
+    std::string atoms;
+    for (auto k : err.particles()) atoms += fmt::format(" {}", d.atoms.at(k).id);
+    throw Error(fmt::format("{}: atoms{} overlap by more than {} of the smaller radius; a bed to import must be "
+                            "free of such overlaps (is it settled?)",
+                            data.string(), atoms, ep.max_overlap_fraction));
+  }
   json meta = {{"kind", "bed"}, {"intruder", scene::to_json(sc.intruder)}, {"imported_from", data.string()},
                {"grains", e.particles().count(Role::Grain)}, {"settled", true}};
   meta.update(surface_meta(e.particles(), width, sc.intruder));
@@ -251,6 +263,27 @@ io::Checkpoint import_bed(const fs::path& data, const scene::TypeRoles& roles, b
 }
 
 namespace {
+
+// The bed's intruder, checked against its particles so that a damaged or
+// foreign checkpoint is refused with its name instead of misbehaving later.
+scene::Intruder usable_intruder(const io::Checkpoint& bed, const std::string& origin) {
+  scene::Intruder in;
+  try {
+    in = scene::intruder_from_json(bed.meta.at("intruder"));
+  } catch (const std::exception& e) {
+    throw Error(fmt::format("bed '{}': unreadable intruder metadata ({})", origin, e.what()));
+  }
+  const Particles& ps = bed.particles;
+  if (in.disk_ids.empty() || in.disk_ids.size() != ps.count(Role::Intruder))
+    throw Error(fmt::format("bed '{}': its metadata lists {} intruder disks but it holds {}", origin,
+                            in.disk_ids.size(), ps.count(Role::Intruder)));
+  for (auto id : in.disk_ids)
+    if (id >= ps.size() || ps.role[ps.index_of_id(id)] != Role::Intruder)
+      throw Error(fmt::format("bed '{}': intruder disk id {} is not an intruder disk of this bed", origin, id));
+  if (!(bed.box_width > 0) || !std::isfinite(bed.box_width))
+    throw Error(fmt::format("bed '{}': box width = {}: expected a positive finite number", origin, bed.box_width));
+  return in;
+}
 
 // Per-run sampling state: the time series file, the coarse-grained series
 // for statistics and the theta histograms in chunks of samples.
@@ -328,12 +361,11 @@ nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
     throw Error(fmt::format("{}: intruder.velocity = {}: a drag run needs a velocity > 0", c.source, c.intruder.velocity));
   set_threads(c.run.threads);
   const fs::path dir(c.run.output);
-  fs::create_directories(dir);
   if (opt.bed) c.bed.file = opt.bed->string();
 
   std::string origin;
   auto bed = obtain_bed(c, opt, origin);
-  auto intruder = scene::intruder_from_json(bed.meta.at("intruder"));
+  const auto intruder = usable_intruder(bed, origin);
   if (intruder.shape.id != "imported" && intruder.shape.id != shape_of(c).id)
     throw Error(fmt::format("bed '{}' was prepared for intruder {}, but intruder.shape = \"{}\"", origin,
                             intruder.shape.id, c.intruder.shape));
@@ -341,6 +373,7 @@ nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
     say(opt.quiet, fmt::format("[run] note: the bed is {} d wide; bed.width = {} is ignored", bed.box_width, c.bed.width));
     c.bed.width = bed.box_width;
   }
+  fs::create_directories(dir);
   io::write_file_atomically(dir / "config.toml", config::to_toml(c));
 
   const auto ts = choose_time_step(c, c.intruder.velocity + c.time.impact_margin);
@@ -439,12 +472,17 @@ nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
   if (!failure.empty()) summary["error"] = failure;
   json stats;
   if (rec.drag.size() >= 8) {
-    const auto ss = analysis::mser_truncation(rec.drag);
+    auto ss = analysis::mser_truncation(rec.drag);
     const std::int64_t first_sample = static_cast<std::int64_t>(ss.start) * rec.stats_bin;
-    summary["steady_state"] = {{"reached", ss.reached}, {"start_sample", first_sample},
+    // MSER can accept a slow transient; a Geweke drift test on the kept part catches it.
+    const std::span<const double> kept(rec.drag.data() + ss.start, rec.drag.size() - ss.start);
+    const double drift = kept.size() >= 20 ? analysis::drift_z(kept) : 0.0;
+    if (std::fabs(drift) > 3) ss.reached = false;
+    summary["steady_state"] = {{"reached", ss.reached}, {"drift_z", drift}, {"start_sample", first_sample},
                                {"start_time", static_cast<double>(first_sample) * ts.steps_per_sample * ts.dt},
                                {"end_time", static_cast<double>(rec.samples) * ts.steps_per_sample * ts.dt},
-                               {"method", "MSER-5 on the drag, means with block-averaged standard errors"}};
+                               {"method", "MSER-5 on the drag and a Geweke drift test (|z| <= 3) on what it keeps; means "
+                                           "with block-averaged standard errors"}};
     stats["F_D"] = estimate_json(analysis::steady_mean(rec.drag, ss.start));
     stats["F_L"] = estimate_json(analysis::steady_mean(rec.lift, ss.start));
     stats["N"] = estimate_json(analysis::steady_mean(rec.contacts, ss.start));

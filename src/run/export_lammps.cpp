@@ -1,1 +1,255 @@
-// (being written)
+#include "run/export_lammps.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/error.hpp"
+#include "fmt/format.h"
+#include "io/atomic_file.hpp"
+#include "io/lammps_data.hpp"
+#include "run/drag_run.hpp"
+
+namespace dragdem::run {
+namespace fs = std::filesystem;
+
+namespace {
+
+int lammps_type(Role r) {
+  switch (r) {
+    case Role::Grain: return 1;
+    case Role::Wall: return 2;
+    case Role::Intruder: return 3;
+  }
+  return 1;
+}
+
+// Doubles in the shortest form that reads back exactly (fmt's default).
+std::string num(double v) { return fmt::format("{}", v); }
+
+}  // namespace
+
+LammpsExport export_lammps(const config::Config& c, const io::Checkpoint& bed, const fs::path& dir,
+                           std::int64_t steps) {
+  const Particles& ps = bed.particles;
+  const double W = bed.box_width;
+  if (ps.size() == 0) throw Error("export-lammps: the bed has no particles");
+  if (!(W > 0)) throw Error(fmt::format("export-lammps: the bed's box width is {}", W));
+  const double v = c.intruder.velocity;
+  const auto ts = choose_time_step(c, v + c.time.impact_margin);
+  if (steps <= 0) {
+    if (!(v > 0))
+      throw Error(fmt::format("export-lammps: intruder.velocity = {}: give the number of steps", v));
+    steps = static_cast<std::int64_t>(std::llround(c.intruder.travel / v / ts.dt));
+  }
+
+  LammpsExport out;
+  out.data = dir / "bed.data";
+  out.script = dir / "in.drag";
+  out.masses = dir / "bed.mass";
+  out.dt = ts.dt;
+  out.steps = steps;
+  out.steps_per_sample = ts.steps_per_sample;
+  out.dt_source = ts.source;
+  out.grains = ps.count(Role::Grain);
+  out.wall = ps.count(Role::Wall);
+  out.intruder = ps.count(Role::Intruder);
+  if (out.intruder == 0) throw Error("export-lammps: the bed has no intruder disks");
+  if (steps < ts.steps_per_sample)
+    throw Error(fmt::format("export-lammps: {} steps is less than one sample interval ({} steps)", steps,
+                            ts.steps_per_sample));
+
+  // ---- bed.data --------------------------------------------------------
+  io::LammpsData d;
+  d.atom_style = "sphere";
+  d.atom_types = 3;
+  double ymin = 0, top = 0;
+  std::string mass_fix;
+  std::vector<std::size_t> order(ps.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ps.id[a] < ps.id[b]; });
+  d.atoms.reserve(ps.size());
+  for (std::size_t i : order) {
+    io::LammpsAtom a;
+    a.id = static_cast<std::int64_t>(ps.id[i]) + 1;
+    a.type = lammps_type(ps.role[i]);
+    a.diameter = 2.0 * ps.radius[i];
+    a.mass = ps.mass[i];
+    a.density = io::lammps_sphere_density(a.diameter, a.mass);
+    // About one mass in ten has no density d with d * (4/3 pi r^3) == m in
+    // doubles; LAMMPS's read_data then gives a mass 1 ulp off. Those are set
+    // exactly afterwards (bed.mass, `set atom ID mass M`).
+    if (io::lammps_sphere_mass(a.diameter, a.density) != a.mass)
+      mass_fix += fmt::format("set atom {} mass {}\n", a.id, num(a.mass));
+    // Positions inside [0, W) (dragdem keeps them there; a wrapped kinematic
+    // disk is re-anchored by fix move from its position at the run's start).
+    double x = ps.x[i];
+    if (x < 0 || x >= W) x -= std::floor(x / W) * W;
+    if (x >= W) x = 0;
+    a.x = x;
+    a.y = ps.y[i];
+    a.z = 0;
+    if (ps.role[i] == Role::Intruder) {
+      // dragdem's set_intruder_velocity gives the disks the drag velocity
+      // before the first step; fix move does the same from then on.
+      a.vx = v;
+      a.vy = 0;
+      a.wz = 0;
+    } else if (ps.role[i] == Role::Wall) {
+      a.vx = a.vy = a.wz = 0;
+    } else {
+      a.vx = ps.vx[i];
+      a.vy = ps.vy[i];
+      a.wz = ps.omega[i];
+    }
+    ymin = std::min(ymin, ps.y[i] - ps.radius[i]);
+    top = std::max(top, ps.y[i] + ps.radius[i]);
+    d.atoms.push_back(a);
+  }
+  const double g = c.time.gravity;
+  d.xlo = 0;
+  d.xhi = W;
+  d.ylo = std::min(-2.0, ymin - 1.0);  // dragdem's floor guard is y = -2
+  // dragdem's ceiling guard of a drag run (room for grains thrown up by a
+  // fast intruder); with `fm` LAMMPS grows the top further if ever needed.
+  d.yhi = top + 100 + (g > 0 ? 2 * (v + 1) * (v + 1) / g : 1000);
+  d.zlo = -0.5;
+  d.zhi = 0.5;
+  const double depth = bed.meta.value("depth", std::nan(""));
+  const std::string shape =
+      bed.meta.contains("intruder") ? bed.meta["intruder"]["shape"].value("id", std::string("?")) : std::string("?");
+  d.title = fmt::format("dragdem bed exported by export-lammps: {} grains (type 1), {} wall disks (type 2), {} "
+                        "intruder disks (type 3, {}), box width {}, depth h = {:.3f}",
+                        out.grains, out.wall, out.intruder, shape, W, depth);
+  fs::create_directories(dir);
+  io::write_lammps_data(out.data, d);
+  io::write_file_atomically(
+      out.masses, "# LAMMPS commands written by dragdem export-lammps, included by in.drag after read_data bed.data:\n"
+                  "# the disks whose mass no density column reproduces exactly (read_data computes\n"
+                  "# density * 4/3 pi r^3, which is then 1 ulp off) get dragdem's mass here.\n" +
+                      mass_fix);
+
+  // ---- in.drag ---------------------------------------------------------
+  const auto& k = c.material.contact;
+  const std::int64_t sps = ts.steps_per_sample;
+  // Thermo every ~5 % of the run, a whole number of samples (the running
+  // means are computed on sample steps only).
+  const std::int64_t thermo = sps * std::max<std::int64_t>(1, (steps / 20 + sps / 2) / sps);
+  const bool disc = c.material.inertia == integrate::Inertia::Disc;
+  std::string s;
+  auto line = [&](const std::string& text) {
+    s += text;
+    s += '\n';
+  };
+  auto cmd = [&](const std::string& command, const std::string& comment) {
+    if (comment.empty()) {
+      line(command);
+      return;
+    }
+    const std::size_t col = 44;
+    s += command;
+    s += std::string(command.size() < col ? col - command.size() : 1, ' ');
+    s += "# " + comment + '\n';
+  };
+
+  line("# LAMMPS input written by dragdem export-lammps: dragdem's drag run as a LAMMPS run.");
+  line(fmt::format("# Configuration: {}", c.source.empty() ? std::string("(built in)") : c.source));
+  line(fmt::format("# Bed: {} grains, {} wall disks, {} intruder disks ({}), box width {}, free surface y = {:.3f},",
+                   out.grains, out.wall, out.intruder, shape, W, bed.meta.value("surface_height", std::nan(""))));
+  line(fmt::format("#      intruder depth h = {:.3f}, centre x = {:.4f} at the start.", depth,
+                   bed.meta.contains("intruder") ? bed.meta["intruder"]["centre"].at(0).get<double>() : std::nan("")));
+  line(fmt::format("# Drag: v = {} along +x, mu = {}, {} steps of dt = {} ({} time units, {:.4g} d of travel).", v,
+                   k.mu, steps, num(ts.dt), num(static_cast<double>(steps) * ts.dt),
+                   static_cast<double>(steps) * ts.dt * v));
+  line("#");
+  line("# Same as dragdem: the contact law (gran/hertz/history, which dragdem reproduces bit for bit on");
+  line("# two-body tests), the integrator (fix nve/sphere), masses (bed.data's density column is mass /");
+  line("# sphere volume; bed.mass sets the few that no density reproduces), positions, velocities and");
+  line("# spins of the bed, dt, skin and rebuild rule, gravity, and the infinitely massive kinematic");
+  line("# intruder and wall.");
+  line("# NOT transferable: the contact (tangential) histories of the settled bed. A data file cannot hold");
+  line("# them, so LAMMPS starts this run with zero tangential history (and, as every LAMMPS run, does not");
+  line("# advance history at its setup force evaluation), while dragdem continues the bed with its saved");
+  line("# histories. Beyond two bodies the force summation order differs as well, so trajectories diverge");
+  line("# chaotically: the two runs agree statistically (mean drag and lift within their errors), not bit");
+  line("# for bit.");
+  line("#");
+  line("# Run:   lmp -in in.drag                        (in this directory; one core)");
+  line("#        mpirun -np 2 lmp -in in.drag           (two MPI ranks; as root add --allow-run-as-root)");
+  line(fmt::format("# Options: -var steps N (default {}), -var series 0 (no time-series file)", steps));
+  line("# Output: thermo: step, time, F_D = -F_x and F_L = F_y on the intruder (instantaneous), and their");
+  line("#   running means over every step so far.");
+  line(fmt::format("#   drag_series.txt: step, F_D, F_L every {} steps ({} time units: dragdem's sample interval; its",
+                   sps, num(c.output.sample_interval)));
+  line("#   series.csv has t = step * dt, F_D, F_L at the same steps).");
+  line("#   Last line 'dragdem-export: mean drag ...': the means over exactly dragdem's sampling steps (SPS,");
+  line("#   2 SPS, ..., not step 0) and over every step.");
+  line("");
+  cmd(fmt::format("variable steps index {}", steps), "steps to run (override: -var steps N)");
+  cmd("variable series index 1", "1: write drag_series.txt, 0: do not");
+  cmd(fmt::format("variable sps equal {}", sps), "steps per sample (dragdem's sample interval / dt)");
+  line("");
+  cmd("units lj", "reduced units: d = 1, g = 1, rho = 1, as dragdem");
+  cmd("dimension 2", "2D disks");
+  cmd("atom_style sphere", "per-atom diameter, mass and spin");
+  cmd("boundary p fm p", "x periodic [0, W); y: fixed floor, top grows if needed");
+  cmd("processors * 1 1", "split along x only (the top of the box is empty)");
+  cmd("comm_modify vel yes", "ghosts carry velocities (needed by granular pairs)");
+  cmd("newton on", "each pair once (dragdem: one visit per pair too)");
+  cmd("read_data bed.data", "the bed: grains, wall, intruder");
+  cmd("include bed.mass", "masses exactly dragdem's (see the file)");
+  line("");
+  cmd("group grains type 1", "mobile grains");
+  cmd("group wall type 2", "bottom wall disks (immobile)");
+  cmd("group intruder type 3", "the intruder's surface disks (kinematic)");
+  cmd("group frozen type 2 3", "wall + intruder: infinitely massive partners");
+  line("");
+  {
+    std::string ps_cmd = fmt::format("pair_style gran/hertz/history {} {} {} {} {} 1", num(k.kn), num(k.kt),
+                                     num(k.gamma_n), num(k.gamma_t), num(k.mu));
+    if (k.limit_damping) ps_cmd += " limit_damping";
+    line("# kn kt gamma_n gamma_t mu dampflag = 1 (tangential damping on): dragdem's [material.contact]" +
+         std::string(k.limit_damping ? "; limit_damping: no attractive normal force" : ""));
+    line(ps_cmd);
+  }
+  cmd("pair_coeff * *", "one law for every pair of types");
+  cmd(fmt::format("neighbor {} bin", num(c.time.skin)), "dragdem's time.skin");
+  cmd("neigh_modify delay 0 every 1 check yes", "rebuild when a disk moved > skin/2 (as dragdem)");
+  cmd(fmt::format("timestep {}", num(ts.dt)), "dragdem's dt for this config");
+  line(fmt::format("# dt: {}", ts.source));
+  line("");
+  line("# Fixes in LAMMPS's order within a step, as dragdem's step: integrate, move the intruder, pair");
+  line("# forces, gravity, (record the intruder's force), freeze, enforce2d, integrate.");
+  cmd(std::string("fix integrate grains nve/sphere") + (disc ? " disc" : ""),
+      disc ? "velocity Verlet, I = m r^2 / 2 (inertia = disc)" : "velocity Verlet, I = 2/5 m r^2 (inertia = sphere)");
+  cmd(fmt::format("fix drive intruder move linear {} 0.0 0.0", num(v)), "x = x0 + V t, v = V (as dragdem)");
+  cmd(fmt::format("fix gravity grains gravity {} vector 0.0 -1.0 0.0", num(g)), "gravity on grains only");
+  cmd("fix intruder_force intruder store/force", "the force on each intruder disk, before freeze");
+  cmd("fix freeze frozen freeze", "m_eff = the grain's mass against wall/intruder");
+  cmd("fix 2d all enforce2d", "zero the out-of-plane components");
+  line("# fix freeze's vector is the total over wall AND intruder (LAMMPS allows one freeze fix); the");
+  line("# intruder's force alone comes from fix store/force (defined before freeze, which zeroes it).");
+  cmd("compute fint intruder reduce sum f_intruder_force[1] f_intruder_force[2]", "");
+  cmd("variable drag equal -c_fint[1]", "F_D = -F_x (positive resists the motion)");
+  cmd("variable lift equal c_fint[2]", "F_L = F_y (positive up)");
+  cmd("variable nsamples equal floor(v_steps/v_sps)", "dragdem's samples: steps SPS, 2 SPS, ...");
+  cmd("variable nlast equal v_nsamples*v_sps", "the last sample's step");
+  cmd("fix mean all ave/time ${sps} ${nsamples} ${nlast} v_drag v_lift", "mean over dragdem's sampling steps");
+  cmd("fix running all ave/time 1 ${sps} ${sps} v_drag v_lift ave running", "running mean over steps 1..n");
+  line("if \"${series} != 0\" then &");
+  line("  \"fix series all print ${sps} '$(step) $(v_drag:%.10g) $(v_lift:%.10g)' file drag_series.txt screen no title '# step F_D F_L (dragdem: series.csv)'\"");
+  line("");
+  cmd("thermo_style custom step time v_drag v_lift f_running[1] f_running[2] atoms", "");
+  cmd("thermo_modify norm no", "totals, not per-atom values");
+  cmd(fmt::format("thermo {}", thermo), "a whole number of samples");
+  line("");
+  cmd("run ${steps}", "");
+  line("");
+  line("print \"dragdem-export: mean drag $(f_mean[1]:%.10g) mean lift $(f_mean[2]:%.10g) over ${nsamples} samples "
+       "(steps ${sps}..${nlast}); over every step: drag $(f_running[1]:%.10g) lift $(f_running[2]:%.10g); atoms "
+       "$(atoms)\"");
+  io::write_file_atomically(out.script, s);
+  return out;
+}
+
+}  // namespace dragdem::run

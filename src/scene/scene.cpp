@@ -218,6 +218,11 @@ SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleProgre
 
 Scene from_lammps(const io::LammpsData& data, const TypeRoles& roles, const std::string& file) {
   auto has = [](const std::vector<int>& v, int t) { return std::find(v.begin(), v.end(), t) != v.end(); };
+  for (const auto& [list, option] : {std::pair{&roles.grain, "--grain-types"}, std::pair{&roles.wall, "--wall-types"},
+                                     std::pair{&roles.intruder, "--intruder-types"}})
+    for (int t : *list)
+      if (t < 1 || t > data.atom_types)
+        throw Error(fmt::format("{}: {} {}: the file has atom types 1..{}", file, option, t, data.atom_types));
   for (int t = 1; t <= data.atom_types; ++t) {
     const int n = has(roles.grain, t) + has(roles.wall, t) + has(roles.intruder, t);
     if (n > 1) throw Error(fmt::format("{}: atom type {} is given more than one role", file, t));

@@ -1,0 +1,591 @@
+// The command line on bad input: every mistake a user can make in a
+// configuration, an override, a bed checkpoint or a LAMMPS data file must
+// end with a message that names the key or file and says what was expected,
+// the exit code for bad input (1; 2 is reserved for a simulation that
+// failed), no crash, and nothing run: no run directory, no bed file.
+//
+// Each test runs the real `dragdem` binary in a fresh temporary working
+// directory, so nothing lands in the repository.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <stdlib.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/error.hpp"
+#include "io/checkpoint.hpp"
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+namespace {
+
+const fs::path kFixtures = DRAGDEM_FIXTURES;
+const fs::path kExamples = DRAGDEM_EXAMPLES;
+
+struct Result {
+  int code = -1;         // exit status
+  bool crashed = false;  // killed by a signal (or timed out)
+  std::string output;    // stdout and stderr together
+};
+
+std::ostream& operator<<(std::ostream& os, const Result& r) {
+  return os << "exit " << r.code << (r.crashed ? " (crashed or timed out)" : "") << ", output:\n" << r.output;
+}
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void spit(const fs::path& p, const std::string& bytes) {
+  std::ofstream out(p, std::ios::binary);
+  out << bytes;
+  ASSERT_TRUE(out.good()) << "cannot write " << p;
+}
+
+// Any failing exit code but the simulation's (2), without a crash: for
+// errors that the argument parser reports with its own codes.
+constexpr int kAnyBadInputCode = -1;
+
+// Exit code `code` (or any bad-input code), no crash, and every needle in the output.
+::testing::AssertionResult rejected(const Result& r, const std::vector<std::string>& needles,
+                                    int code = 1) {
+  if (r.crashed) return ::testing::AssertionFailure() << "the command crashed; " << r;
+  if (code == kAnyBadInputCode ? (r.code == 0 || r.code == 2) : r.code != code)
+    return ::testing::AssertionFailure() << "expected exit code "
+                                         << (code == kAnyBadInputCode ? std::string("!= 0, != 2") : std::to_string(code))
+                                         << "; " << r;
+  for (const auto& n : needles)
+    if (r.output.find(n) == std::string::npos)
+      return ::testing::AssertionFailure() << "the message lacks \"" << n << "\"; " << r;
+  return ::testing::AssertionSuccess();
+}
+
+// A configuration that would be cheap if it ever ran: a narrow box, 20
+// grains, a small disk intruder, a short drag. `over` sets "section.key" to a
+// TOML value (replacing the default; an empty value removes the key).
+std::string tiny(const std::map<std::string, std::string>& over = {}) {
+  std::map<std::string, std::string> kv = {
+      {"run.name", "\"tiny\""},        {"bed.width", "12"},          {"bed.grains", "20"},
+      {"bed.settle_max_time", "2"},    {"intruder.shape", "\"S3\""}, {"intruder.length_x", "2"},
+      {"intruder.length_y", "2"},      {"intruder.depth", "2"},      {"intruder.travel", "0.2"},
+      {"output.progress_every", "0"}};
+  for (const auto& [k, v] : over) kv[k] = v;
+  std::map<std::string, std::vector<std::string>> sections;
+  for (const auto& [k, v] : kv) {
+    if (v.empty()) continue;
+    const auto dot = k.find('.');
+    sections[k.substr(0, dot)].push_back(k.substr(dot + 1) + " = " + v);
+  }
+  std::string text = "# a tiny configuration written by test_cli\n";
+  for (const auto& [s, lines] : sections) {
+    text += "\n[" + s + "]\n";
+    for (const auto& l : lines) text += l + "\n";
+  }
+  return text;
+}
+
+// A small LAMMPS data file that imports cleanly: 10 wall disks, an intruder
+// ring of 8 disks and 10 grains, none overlapping.
+std::string good_data() {
+  std::string s = "good bed for test_cli\n\n28 atoms\n3 atom types\n\n0 10 xlo xhi\n0 8 ylo yhi\n-0.5 0.5 zlo zhi\n\n"
+                  "Atoms # sphere\n\n";
+  int id = 0;
+  char line[200];
+  for (int i = 0; i < 10; ++i) {
+    std::snprintf(line, sizeof line, "%d 2 1 1.5 %.17g 0.5 0 0 0 0\n", ++id, i + 0.5);
+    s += line;
+  }
+  for (int k = 0; k < 8; ++k) {
+    const double a = 2 * 3.14159265358979323846 * k / 8;
+    std::snprintf(line, sizeof line, "%d 3 0.4 3.75 %.17g %.17g 0 0 0 0\n", ++id, 5 + std::cos(a), 4 + std::sin(a));
+    s += line;
+  }
+  for (int i = 0; i < 10; ++i) {
+    std::snprintf(line, sizeof line, "%d 1 0.9 1.5 %.17g 1.6 0 0 0 0\n", ++id, i + 0.5);
+    s += line;
+  }
+  return s;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "dragdem-cli-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+    root_ = pattern;
+    work = root_ / "work";
+    fs::create_directory(work);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(root_, ec);
+  }
+
+  // Runs dragdem with `args` in `work`; stdout and stderr go to a file
+  // outside `work` so that they do not count as litter.
+  Result cli(const std::vector<std::string>& args) const {
+    std::string cmd = "cd " + quote(work.string()) + " && exec timeout -k 5 300 " + quote(DRAGDEM_CLI);
+    for (const auto& a : args) cmd.append(1, ' ').append(quote(a));
+    const fs::path out = root_ / "output.txt";
+    cmd += " >" + quote(out.string()) + " 2>&1 </dev/null";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.output = slurp(out);
+    if (status == -1) {
+      r.crashed = true;
+    } else if (WIFSIGNALED(status)) {
+      r.crashed = true;
+      r.code = 128 + WTERMSIG(status);
+    } else {
+      r.code = WEXITSTATUS(status);
+      r.crashed = r.code >= 124;  // timeout's codes, and 128 + signal
+    }
+    return r;
+  }
+
+  fs::path put(const std::string& name, const std::string& bytes) const {
+    spit(work / name, bytes);
+    return work / name;
+  }
+
+  // Every path under `work`, to check that a rejected command created nothing.
+  std::set<std::string> tree() const {
+    std::set<std::string> names;
+    for (const auto& e : fs::recursive_directory_iterator(work)) names.insert(fs::relative(e.path(), work).string());
+    return names;
+  }
+
+  // Imports good_data() as bed.ckpt (a valid bed checkpoint) and returns its bytes.
+  std::string good_bed() {
+    put("good.data", good_data());
+    const auto r = cli({"import", "good.data", "--grain-types", "1", "--wall-types", "2", "--intruder-types", "3",
+                        "-o", "bed.ckpt", "-q"});
+    EXPECT_EQ(r.code, 0) << r;
+    EXPECT_TRUE(fs::exists(work / "bed.ckpt")) << r;
+    return slurp(work / "bed.ckpt");
+  }
+
+  fs::path work;
+
+ private:
+  fs::path root_;
+};
+
+// ------------------------------------------------------------ configuration
+
+TEST_F(Cli, TheTinyConfigurationIsValid) {
+  // The control for every test below: each changes one thing of this.
+  put("c.toml", tiny());
+  const auto r = cli({"config", "c.toml"});
+  ASSERT_EQ(r.code, 0) << r;
+  EXPECT_THAT(r.output, HasSubstr("grains = 20"));
+  EXPECT_THAT(r.output, HasSubstr("name = \"tiny\""));
+  EXPECT_EQ(tree(), (std::set<std::string>{"c.toml"}));
+}
+
+struct ConfigCase {
+  std::string what, text;
+  std::vector<std::string> needles;
+};
+
+std::vector<ConfigCase> config_cases() {
+  return {
+      {"unknown key", tiny({{"intruder.velocty", "2"}}),
+       {"c.toml", "unknown key 'intruder.velocty'", "did you mean 'intruder.velocity'?"}},
+      {"unknown section", tiny({{"materail.mu", "0.1"}}),
+       {"c.toml", "unknown section 'materail'", "did you mean 'material'?"}},
+      {"key in the wrong section", tiny({{"bed.velocity", "2"}}), {"c.toml", "unknown key 'bed.velocity'"}},
+      {"string for a number", tiny({{"intruder.velocity", "\"fast\""}}),
+       {"c.toml", "intruder.velocity = \"fast\"", "expected a number"}},
+      {"array for a number", tiny({{"material.kn", "[1, 2]"}}), {"material.kn", "expected a number"}},
+      {"fraction for an integer", tiny({{"bed.grains", "10.5"}}), {"bed.grains = 10.5", "expected an integer"}},
+      {"string for an integer", tiny({{"bed.grains", "\"many\""}}), {"bed.grains", "expected an integer"}},
+      {"number for a boolean", tiny({{"material.limit_damping", "1"}}),
+       {"material.limit_damping = 1", "true or false"}},
+      {"number for a string", tiny({{"run.name", "3"}}), {"run.name = 3", "string"}},
+      {"negative friction", tiny({{"material.mu", "-0.1"}}), {"c.toml", "material.mu = -0.1", "[0, 100]"}},
+      {"no grains", tiny({{"bed.grains", "0"}}), {"c.toml", "bed.grains = 0", "an integer in [1, 100000000]"}},
+      {"negative width", tiny({{"bed.width", "-5"}}), {"c.toml", "bed.width = -5", "a number > 0"}},
+      {"nan", tiny({{"material.mu", "nan"}}), {"material.mu = nan", "[0, 100]"}},
+      {"infinite velocity", tiny({{"intruder.velocity", "inf"}}), {"intruder.velocity = inf", "[0, 1000]"}},
+      {"negative seed", tiny({{"run.seed", "-1"}}), {"run.seed = -1", "an integer in [0,"}},
+      {"too few contact steps", tiny({{"time.contact_steps", "1"}}), {"time.contact_steps = 1", "[5,"}},
+      {"unknown shape", tiny({{"intruder.shape", "\"S9\""}}),
+       {"c.toml", "intruder.shape = \"S9\"", "one of \"S1\" \"S2\" \"S3\" \"S4\" \"S5\" \"S6\" \"S7\""}},
+      {"lower-case shape", tiny({{"intruder.shape", "\"s3\""}}), {"intruder.shape = \"s3\"", "\"S3\""}},
+      {"unknown inertia", tiny({{"material.inertia", "\"cube\""}}),
+       {"c.toml", "material.inertia = \"cube\"", "\"sphere\"", "\"disc\""}},
+      {"unknown gzip mode", tiny({{"output.gzip", "\"maybe\""}}), {"output.gzip = \"maybe\"", "\"auto\" \"yes\" \"no\""}},
+      {"empty name", tiny({{"run.name", "\"\""}}), {"run.name = \"\"", "a non-empty string"}},
+      {"diameter_min > diameter_max", tiny({{"bed.diameter_min", "1.2"}, {"bed.diameter_max", "1.0"}}),
+       {"c.toml", "bed.diameter_min = 1.2", "larger than bed.diameter_max = 1"}},
+      {"intruder outside the box", tiny({{"intruder.x", "20"}}), {"intruder.x = 20", "bed.width = 12"}},
+      {"sampling faster than dt", tiny({{"time.dt", "0.01"}, {"output.sample_interval", "0.001"}}),
+       {"output.sample_interval = 0.001", "time.dt = 0.01"}},
+      {"section that is a value", "run = 5\n", {"c.toml", "'run' must be a table"}},
+      {"key outside any section", "velocity = 2\n" + tiny(), {"c.toml", "'velocity'"}},
+      {"invalid TOML: a doubled =", "[run]\nname = \"tiny\"\n\n[intruder]\nvelocity = = 2\n",
+       {"c.toml:5:", "invalid TOML"}},
+      {"invalid TOML: a key given twice", "[bed]\ngrains = 20\nwidth = 12\ngrains = 30\n", {"c.toml:4:", "invalid TOML"}},
+      {"invalid TOML: an unterminated string", "[run]\n\nname = \"tiny\n[bed]\n", {"c.toml:3:", "invalid TOML"}},
+      {"invalid TOML: a section given twice", "[bed]\ngrains = 20\n[intruder]\ndepth = 2\n[bed]\nwidth = 12\n",
+       {"c.toml:5:", "invalid TOML"}},
+      {"invalid TOML: not UTF-8", "[run]\nname = \"t\xff\xfe\"\n", {"c.toml:2:", "invalid TOML"}},
+  };
+}
+
+TEST_F(Cli, RunRejectsEveryBadConfiguration) {
+  for (const auto& c : config_cases()) {
+    SCOPED_TRACE(c.what);
+    put("c.toml", c.text);
+    const auto before = tree();
+    EXPECT_TRUE(rejected(cli({"run", "c.toml", "-q"}), c.needles));
+    EXPECT_EQ(tree(), before) << "a rejected run created files";
+  }
+}
+
+TEST_F(Cli, PrepareAndConfigRejectABadConfigurationToo) {
+  put("c.toml", tiny({{"intruder.velocty", "2"}}));
+  const auto before = tree();
+  for (const char* sub : {"prepare", "config"}) {
+    SCOPED_TRACE(sub);
+    EXPECT_TRUE(rejected(cli({sub, "c.toml", "-q"}), {"unknown key 'intruder.velocty'", "intruder.velocity"}));
+  }
+  EXPECT_TRUE(rejected(cli({"prepare", "c.toml", "-o", "out.ckpt"}), {"intruder.velocty"}));
+  EXPECT_EQ(tree(), before);
+}
+
+TEST_F(Cli, RejectsAMissingConfigurationFile) {
+  for (const char* sub : {"run", "prepare", "config"}) {
+    SCOPED_TRACE(sub);
+    EXPECT_TRUE(rejected(cli({sub, "missing.toml"}), {"missing.toml", "does not exist"}, kAnyBadInputCode));
+  }
+  EXPECT_TRUE(rejected(cli({"run", "."}), {"directory"}, kAnyBadInputCode));
+  EXPECT_TRUE(rejected(cli({"run"}), {"config", "required"}, kAnyBadInputCode));
+  EXPECT_TRUE(tree().empty());
+}
+
+TEST_F(Cli, RejectsBadCommandLines) {
+  put("c.toml", tiny());
+  const auto before = tree();
+  EXPECT_TRUE(rejected(cli({}), {"subcommand"}, kAnyBadInputCode));
+  EXPECT_TRUE(rejected(cli({"frobnicate", "c.toml"}), {"subcommand"}, kAnyBadInputCode));
+  EXPECT_TRUE(rejected(cli({"run", "c.toml", "--frobnicate"}), {"--frobnicate"}, kAnyBadInputCode));
+  EXPECT_TRUE(rejected(cli({"run", "c.toml", "-j", "abc"}), {"--threads", "abc"}, kAnyBadInputCode));
+  EXPECT_TRUE(rejected(cli({"run", "c.toml", "--set"}), {"--set"}, kAnyBadInputCode));
+  EXPECT_EQ(tree(), before);
+}
+
+TEST_F(Cli, ArgumentParserErrorsUseTheBadInputExitCode) {
+  // main.cpp documents "1: bad input, 2: the simulation failed"; the errors
+  // the argument parser finds are bad input too.
+  put("c.toml", tiny());
+  EXPECT_TRUE(rejected(cli({"run", "missing.toml"}), {"missing.toml"}, 1));
+  EXPECT_TRUE(rejected(cli({"run"}), {"config"}, 1));
+  EXPECT_TRUE(rejected(cli({"run", "c.toml", "--frobnicate"}), {"--frobnicate"}, 1));
+  EXPECT_TRUE(rejected(cli({"run", "c.toml", "-j", "abc"}), {"abc"}, 1));
+}
+
+TEST_F(Cli, RejectsAThreadCountOutsideTheConfigurationsRange) {
+  // run.threads must be in [0, 1024]; -j sets the same value.
+  put("c.toml", tiny());
+  EXPECT_TRUE(rejected(cli({"config", "c.toml", "-j", "5000"}), {"threads", "5000"}));
+}
+
+// ---------------------------------------------------------------- --set
+
+TEST_F(Cli, RejectsBadOverrides) {
+  put("c.toml", tiny());
+  const auto before = tree();
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+      {"intruder.velocty=5", {"--set intruder.velocty=5", "unknown key 'intruder.velocty'", "did you mean 'intruder.velocity'?"}},
+      {"materail.mu=0.1", {"--set materail.mu=0.1", "unknown section 'materail'", "did you mean 'material'?"}},
+      {"intruder.velocity", {"--set intruder.velocity", "expected section.key=value"}},
+      {"velocity=5", {"--set velocity=5", "expected section.key=value"}},
+      {"=5", {"--set =5", "expected section.key=value"}},
+      {"intruder.velocity=fast", {"--set intruder.velocity=fast", "intruder.velocity = \"fast\"", "expected a number"}},
+      {"intruder.velocity=5 6", {"intruder.velocity", "expected a number"}},
+      {"bed.grains=0", {"--set bed.grains=0", "bed.grains = 0", "[1, 100000000]"}},
+      {"intruder.shape=S9", {"intruder.shape = \"S9\"", "\"S3\""}},
+      {"material.inertia=cube", {"material.inertia = \"cube\"", "\"disc\""}},
+      {"run.name=", {"run.name = \"\"", "non-empty"}},
+      {"bed.diameter_min=2", {"bed.diameter_min = 2", "bed.diameter_max"}},
+  };
+  for (const auto& [assignment, needles] : cases) {
+    SCOPED_TRACE("--set " + assignment);
+    EXPECT_TRUE(rejected(cli({"run", "c.toml", "--set", assignment, "-q"}), needles));
+  }
+  // The first bad one of several is reported.
+  EXPECT_TRUE(rejected(cli({"run", "c.toml", "--set", "intruder.velocity=3", "--set", "bed.grains=-1", "-q"}),
+                       {"bed.grains = -1"}));
+  EXPECT_EQ(tree(), before);
+}
+
+TEST_F(Cli, RejectsOverridesThatAreNotValidTomlWithAMessageNamingThem) {
+  // Assignments whose key or value cannot be parsed: a clear message that
+  // names the --set, exit 1, and no crash.
+  put("c.toml", tiny());
+  const auto before = tree();
+  for (const std::string assignment : {"intruder.velocity.x=5", "intruder.=5", ".velocity=5", "intruder.velocity=\"5",
+                                       "intruder.velo city=5"}) {
+    SCOPED_TRACE("--set " + assignment);
+    EXPECT_TRUE(rejected(cli({"run", "c.toml", "--set", assignment, "-q"}), {"--set", assignment}));
+  }
+  EXPECT_EQ(tree(), before);
+}
+
+// ------------------------------------------------------------ bed checkpoints
+
+TEST_F(Cli, RunRejectsDamagedBedCheckpoints) {
+  const std::string good = good_bed();
+  ASSERT_GT(good.size(), 100u);
+  put("c.toml", tiny({{"bed.width", "10"}}));
+
+  std::mt19937 rng(4711);
+  std::string noise(4096, '\0');
+  for (auto& ch : noise) ch = static_cast<char>(rng() & 0xFFu);
+  put("random.ckpt", noise);
+  put("empty.ckpt", "");
+  put("half.ckpt", good.substr(0, good.size() / 2));
+  put("header_only.ckpt", good.substr(0, 24));
+  std::string flipped = good;
+  flipped[good.size() / 2] = static_cast<char>(flipped[good.size() / 2] ^ 0x20);
+  put("flipped.ckpt", flipped);
+  std::string version = good;
+  const std::uint32_t v2 = dragdem::io::kCheckpointVersion + 1;
+  std::memcpy(version.data() + 8, &v2, 4);
+  put("version.ckpt", version);
+  put("padded.ckpt", good + "trailing garbage");
+
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+      {"random.ckpt", {"random.ckpt", "not a dragdem checkpoint", "signature"}},
+      {"empty.ckpt", {"empty.ckpt", "signature"}},
+      {"c.toml", {"c.toml", "signature"}},
+      {"half.ckpt", {"half.ckpt", "truncated"}},
+      {"header_only.ckpt", {"header_only.ckpt", "truncated"}},
+      {"flipped.ckpt", {"flipped.ckpt", "corrupt", "checksum"}},
+      {"version.ckpt", {"version.ckpt", "version " + std::to_string(v2), "reads version 1"}},
+      {"padded.ckpt", {"padded.ckpt", "padded"}},
+  };
+  for (const auto& [file, needles] : cases) {
+    SCOPED_TRACE("--bed " + file);
+    EXPECT_TRUE(rejected(cli({"run", "c.toml", "--bed", file, "-q"}), needles));
+    // The same file named by bed.file in the configuration.
+    put("b.toml", tiny({{"bed.width", "10"}, {"bed.file", "\"" + file + "\""}}));
+    EXPECT_TRUE(rejected(cli({"run", "b.toml", "-q"}), needles));
+  }
+}
+
+TEST_F(Cli, ARejectedBedLeavesNoRunDirectory) {
+  good_bed();
+  put("c.toml", tiny({{"bed.width", "10"}}));
+  put("garbage.ckpt", "not a checkpoint at all");
+  const auto before = tree();
+  EXPECT_TRUE(rejected(cli({"run", "c.toml", "--bed", "garbage.ckpt", "-q"}), {"garbage.ckpt"}));
+  EXPECT_EQ(tree(), before) << "a run whose bed was rejected created files (runs/tiny?)";
+  EXPECT_TRUE(rejected(cli({"run", "c.toml", "--bed", "garbage.ckpt", "-o", "out", "-q"}), {"garbage.ckpt"}));
+  EXPECT_FALSE(fs::exists(work / "out")) << "a run whose bed was rejected created its run directory";
+}
+
+TEST_F(Cli, RunRejectsAMissingBedFile) {
+  put("c.toml", tiny());
+  EXPECT_TRUE(rejected(cli({"run", "c.toml", "--bed", "missing.ckpt", "-q"}), {"missing.ckpt", "does not exist"},
+                       kAnyBadInputCode));
+  put("b.toml", tiny({{"bed.file", "\"missing.ckpt\""}}));
+  EXPECT_TRUE(rejected(cli({"run", "b.toml", "-q"}), {"missing.ckpt"}));
+  EXPECT_FALSE(fs::exists(work / "beds"));
+}
+
+// Checkpoints that are intact (valid checksum) but are not usable beds.
+TEST_F(Cli, RunRejectsCheckpointsThatAreNotUsableBeds) {
+  const std::string good = good_bed();
+  put("c.toml", tiny({{"bed.width", "10"}}));
+  const auto bed = dragdem::io::decode_checkpoint(good, "bed.ckpt");
+  ASSERT_TRUE(bed.meta.contains("intruder"));
+
+  auto variant = [&](const std::string& name, auto&& edit) {
+    auto c = bed;
+    edit(c);
+    put(name, dragdem::io::encode_checkpoint(c));
+  };
+  variant("no_intruder.ckpt", [](auto& c) { c.meta.erase("intruder"); });
+  variant("bad_intruder.ckpt", [](auto& c) { c.meta["intruder"] = "a disk"; });
+  variant("intruder_no_shape.ckpt", [](auto& c) { c.meta["intruder"].erase("shape"); });
+  variant("intruder_bad_ids.ckpt", [](auto& c) {
+    auto& ids = c.meta["intruder"]["disk_ids"];
+    for (auto& id : ids) id = 100000 + id.template get<int>();
+  });
+  variant("zero_width.ckpt", [](auto& c) { c.box_width = 0; });
+  variant("nan_width.ckpt", [](auto& c) { c.box_width = std::nan(""); });
+
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+      {"no_intruder.ckpt", {"no_intruder.ckpt", "no intruder"}},
+      {"bad_intruder.ckpt", {"bad_intruder.ckpt", "intruder"}},
+      {"intruder_no_shape.ckpt", {"intruder_no_shape.ckpt", "shape"}},
+      {"intruder_bad_ids.ckpt", {"intruder_bad_ids.ckpt", "intruder"}},
+      {"zero_width.ckpt", {"zero_width.ckpt", "box width = 0"}},
+      {"nan_width.ckpt", {"nan_width.ckpt", "box width = nan"}},
+  };
+  for (const auto& [file, needles] : cases) {
+    SCOPED_TRACE("--bed " + file);
+    EXPECT_TRUE(rejected(cli({"run", "c.toml", "--bed", file, "-o", "out-" + file, "-q"}), needles));
+  }
+}
+
+// ---------------------------------------------------------------- import
+
+TEST_F(Cli, ImportOfAGoodFileWorks) {
+  // The control for the import tests below.
+  good_bed();
+  const auto bed = dragdem::io::read_checkpoint(work / "bed.ckpt");
+  EXPECT_EQ(bed.particles.size(), 28u);
+  EXPECT_EQ(bed.meta.at("kind"), "bed");
+}
+
+TEST_F(Cli, ImportRejectsAnotherAtomStyle) {
+  const auto file = (kFixtures / "io" / "lmp_atomic2d.data").string();
+  const auto r = cli({"import", file, "--grain-types", "1", "--intruder-types", "1", "-o", "bed.ckpt"});
+  EXPECT_TRUE(rejected(r, {"lmp_atomic2d.data", "atom_style 'atomic'", "only atom_style sphere is supported"}));
+  EXPECT_TRUE(tree().empty());
+}
+
+TEST_F(Cli, ImportRejectsAMissingFile) {
+  EXPECT_TRUE(rejected(cli({"import", "missing.data", "--grain-types", "1", "--intruder-types", "3", "-o", "bed.ckpt"}),
+                       {"missing.data", "does not exist"}, kAnyBadInputCode));
+  EXPECT_TRUE(tree().empty());
+}
+
+TEST_F(Cli, ImportRejectsMissingRequiredOptions) {
+  put("good.data", good_data());
+  const auto before = tree();
+  EXPECT_TRUE(rejected(cli({"import", "good.data", "--intruder-types", "3", "-o", "bed.ckpt"}),
+                       {"--grain-types", "required"}, kAnyBadInputCode));
+  EXPECT_TRUE(rejected(cli({"import", "good.data", "--grain-types", "1", "-o", "bed.ckpt"}),
+                       {"--intruder-types", "required"}, kAnyBadInputCode));
+  EXPECT_TRUE(rejected(cli({"import", "good.data", "--grain-types", "1", "--intruder-types", "3"}),
+                       {"--output", "required"}, kAnyBadInputCode));
+  EXPECT_TRUE(rejected(cli({"import", "good.data", "--grain-types", "one", "--intruder-types", "3", "-o", "b.ckpt"}),
+                       {"--grain-types", "one"}, kAnyBadInputCode));
+  EXPECT_EQ(tree(), before);
+}
+
+TEST_F(Cli, ImportRejectsBadTypeMaps) {
+  put("good.data", good_data());
+  const auto before = tree();
+  // Type 2 (the wall) has no role.
+  EXPECT_TRUE(rejected(cli({"import", "good.data", "--grain-types", "1", "--intruder-types", "3", "-o", "bed.ckpt"}),
+                       {"good.data", "type 2", "mapped to no role", "--wall-types"}));
+  // Type 2 has two roles.
+  EXPECT_TRUE(rejected(cli({"import", "good.data", "--grain-types", "1", "2", "--wall-types", "2", "--intruder-types",
+                            "3", "-o", "bed.ckpt"}),
+                       {"good.data", "type 2", "more than one role"}));
+  // No atom has an intruder type.
+  EXPECT_TRUE(rejected(cli({"import", "good.data", "--grain-types", "1", "3", "--wall-types", "2", "--intruder-types",
+                            "4", "-o", "bed.ckpt"}),
+                       {"good.data", "intruder"}));
+  EXPECT_EQ(tree(), before);
+}
+
+TEST_F(Cli, ImportRejectsTypesThatTheFileDoesNotHave) {
+  // The file has atom types 1..3: a 4 or a 0 is a typo that would otherwise
+  // go unnoticed.
+  put("good.data", good_data());
+  const auto before = tree();
+  EXPECT_TRUE(rejected(cli({"import", "good.data", "--grain-types", "1", "4", "--wall-types", "2", "--intruder-types",
+                            "3", "-o", "bed.ckpt"}),
+                       {"good.data", "4"}));
+  EXPECT_TRUE(rejected(cli({"import", "good.data", "--grain-types", "1", "--wall-types", "2", "0", "--intruder-types",
+                            "3", "-o", "bed.ckpt"}),
+                       {"good.data", "0"}));
+  EXPECT_EQ(tree(), before);
+}
+
+TEST_F(Cli, ImportRejectsBrokenDataFiles) {
+  const fs::path bad = kFixtures / "bad";
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+      {"truncated_atoms.data", {"truncated_atoms.data:14:", "3 of the 6 atoms", "truncated"}},
+      {"bad_number.data", {"bad_number.data:12:", "diameter", "'wide' is not a finite number"}},
+      {"shifted_box.data", {"shifted_box.data", "xlo = -5"}},
+      {"no_intruder.data", {"no_intruder.data", "no atoms of the intruder types"}},
+  };
+  for (const auto& [file, needles] : cases) {
+    SCOPED_TRACE(file);
+    EXPECT_TRUE(rejected(cli({"import", (bad / file).string(), "--grain-types", "1", "--wall-types", "2",
+                              "--intruder-types", "3", "-o", "bed.ckpt"}),
+                         needles));
+    EXPECT_TRUE(tree().empty());
+  }
+}
+
+TEST_F(Cli, ImportRejectsAnUnwritableOutput) {
+  put("good.data", good_data());
+  EXPECT_TRUE(rejected(cli({"import", "good.data", "--grain-types", "1", "--wall-types", "2", "--intruder-types", "3",
+                            "-o", "no/such/dir/bed.ckpt", "-q"}),
+                       {"no/such/dir/bed.ckpt"}));
+  EXPECT_EQ(tree(), (std::set<std::string>{"good.data"}));
+}
+
+TEST_F(Cli, ImportOfOverlappingDisksIsBadInputNamingTheFile) {
+  // lmp_sphere2d.data places its grains at random (LAMMPS create_atoms
+  // random): many overlap. Importing it is bad input (exit 1), not a failed
+  // simulation (exit 2), and the message should name the file and the atoms
+  // (LAMMPS ids), not storage slots or time-step advice.
+  const auto file = (kFixtures / "io" / "lmp_sphere2d.data").string();
+  const auto r = cli({"import", file, "--grain-types", "1", "--wall-types", "2", "--intruder-types", "3", "-o",
+                      "bed.ckpt", "-q"});
+  EXPECT_TRUE(rejected(r, {"lmp_sphere2d.data", "overlap"}));
+  EXPECT_THAT(r.output, Not(HasSubstr("time step")));
+  EXPECT_TRUE(tree().empty());
+}
+
+// ---------------------------------------------------------------- --help
+
+TEST_F(Cli, HelpOfEverySubcommandMentionsEveryOption) {
+  const std::map<std::string, std::vector<std::string>> options = {
+      {"", {"run", "prepare", "import", "config", "--help", "--version"}},
+      {"run", {"config", "--set", "-j", "--threads", "-q", "--quiet", "--bed", "-o", "--output", "--help"}},
+      {"prepare", {"config", "--set", "-j", "--threads", "-q", "--quiet", "-o", "--output", "--help"}},
+      {"import",
+       {"data", "-o", "--output", "--grain-types", "--wall-types", "--intruder-types", "-q", "--quiet", "--help"}},
+      {"config", {"config", "--set", "-j", "--threads", "-q", "--quiet", "--help"}},
+  };
+  for (const auto& [sub, names] : options) {
+    for (const char* flag : {"--help", "-h"}) {
+      SCOPED_TRACE("dragdem " + sub + " " + flag);
+      const auto r = sub.empty() ? cli({flag}) : cli({sub, flag});
+      ASSERT_FALSE(r.crashed) << r;
+      EXPECT_EQ(r.code, 0) << r;
+      EXPECT_THAT(r.output, HasSubstr("Usage:"));
+      for (const auto& n : names) EXPECT_THAT(r.output, HasSubstr(n)) << r;
+    }
+  }
+  const auto v = cli({"--version"});
+  EXPECT_EQ(v.code, 0) << v;
+  EXPECT_THAT(v.output, HasSubstr("dragdem"));
+  EXPECT_TRUE(tree().empty());
+}
+
+}  // namespace
