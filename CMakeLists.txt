@@ -19,6 +19,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 # Warnings and floating-point rules for our own targets only (no global flags).
 # -ffp-contract=off: no fused multiply-add, so results match LAMMPS's Debian
@@ -36,7 +37,7 @@ add_subdirectory(src)
 
 add_executable(dragdem_cli apps/dragdem/main.cpp)
 set_target_properties(dragdem_cli PROPERTIES OUTPUT_NAME dragdem)
-target_link_libraries(dragdem_cli PRIVATE dragdem_run dragdem_options CLI11::CLI11)
+target_link_libraries(dragdem_cli PRIVATE dragdem_run dragdem_campaign dragdem_report dragdem_options CLI11::CLI11)
 
 if(DRAGDEM_BUILD_TESTS)
   enable_testing()

@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 # Everything the build, the tests and the tools need, from Debian only.
 DEBS := cmake make g++ pkg-config libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev \
-        zlib1g-dev libgtest-dev libbenchmark-dev python3
+        zlib1g-dev libsqlite3-dev libcairo2-dev libgtest-dev libbenchmark-dev python3 python3-matplotlib
 
 .PHONY: deps build demo test bench clean
 

@@ -13,6 +13,8 @@
 #include "core/error.hpp"
 #include "fmt/format.h"
 #include "io/checkpoint.hpp"
+#include "campaign/sweep.hpp"
+#include "report/report.hpp"
 #include "run/drag_run.hpp"
 
 namespace fs = std::filesystem;
@@ -102,6 +104,25 @@ int main(int argc, char** argv) {
   imp->add_option("--intruder-types", intruder_types, "atom types that are the intruder's surface disks")->required();
   imp->add_flag("-q,--quiet", imp_quiet, "no messages");
 
+  std::string sweep_file;
+  campaign::SweepOptions sweep_opt;
+  auto* sweep = app.add_subcommand("sweep", "run or resume a campaign of drag runs (a grid of shapes, frictions, "
+                                            "velocities, depths), its state in an SQLite database");
+  sweep->add_option("campaign", sweep_file, "campaign file (TOML); see examples/smoke.toml")->required()->check(CLI::ExistingFile);
+  sweep->add_option("-j,--jobs", sweep_opt.jobs, "cases run at once (default: campaign.jobs, else all cores)")
+      ->check(CLI::Range(0, 1024));
+  sweep->add_flag("-q,--quiet", sweep_opt.quiet, "no progress lines");
+
+  std::string an_db, an_out;
+  auto* analyze = app.add_subcommand("analyze", "the paper's tables and fits from a campaign database");
+  analyze->add_option("db", an_db, "campaign database (campaign.sqlite)")->required()->check(CLI::ExistingFile);
+  analyze->add_option("-o,--output", an_out, "directory for the tables (default: beside the database)");
+
+  std::string pl_db, pl_out;
+  auto* plot = app.add_subcommand("plot", "the paper's figures (PNG and PDF) from a campaign database");
+  plot->add_option("db", pl_db, "campaign database (campaign.sqlite)")->required()->check(CLI::ExistingFile);
+  plot->add_option("-o,--output", pl_out, "directory for the figures (default: beside the database)");
+
   Common show_opts;
   auto* show = app.add_subcommand("config", "print the fully resolved configuration (every default filled in)");
   add_common(show, show_opts);
@@ -137,6 +158,13 @@ int main(int argc, char** argv) {
       const auto ck = run::import_bed(imp_file, {grain_types, wall_types, intruder_types}, imp_quiet);
       io::write_checkpoint(imp_out, ck);
       fmt::print("bed written to {}\n", imp_out);
+    } else if (*sweep) {
+      sweep_opt.program = fs::canonical("/proc/self/exe");
+      return campaign::run_sweep(sweep_file, sweep_opt);
+    } else if (*analyze) {
+      return report::analyze(an_db, an_out.empty() ? fs::path(an_db).parent_path() : fs::path(an_out));
+    } else if (*plot) {
+      return report::plot(pl_db, pl_out.empty() ? fs::path(pl_db).parent_path() : fs::path(pl_out));
     } else if (*show) {
       fmt::print("{}", config::to_toml(load(show_opts)));
     }

@@ -1,0 +1,1 @@
+dragdem_layer(campaign SOURCES sweep.cpp DEPS dragdem_run dragdem_config dragdem_io dragdem_core)

@@ -1,0 +1,19 @@
+#pragma once
+// A campaign: a grid of drag runs (shapes x frictions x velocities x depths
+// x replicas) described by a TOML file, run side by side as child
+// processes, its state in an SQLite database that makes it resumable.
+#include <filesystem>
+#include <string>
+
+namespace dragdem::campaign {
+
+struct SweepOptions {
+  int jobs = 0;          // cases at once (0: from the campaign file, else the number of cores)
+  bool quiet = false;
+  std::filesystem::path program;  // the dragdem binary that runs each case
+};
+
+// Runs (or resumes) the campaign; returns the process exit code.
+int run_sweep(const std::filesystem::path& campaign_file, const SweepOptions& opt);
+
+}  // namespace dragdem::campaign
