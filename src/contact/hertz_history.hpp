@@ -31,7 +31,6 @@ struct PairInput {
 // lammps-contact.md: i's torque changes by -radi*T, j's by -radj*T.
 struct PairForce {
   double fx = 0, fy = 0, tor = 0;
-  double ccel = 0;  // normal force / r (the normal part of the force is ccel*del)
 };
 
 // Per-contact tangential history: the accumulated tangential displacement of
@@ -115,7 +114,6 @@ class HertzHistory {
     out.fx = in.delx * ccel + fs1;
     out.fy = in.dely * ccel + fs2;
     out.tor = rinv * (in.delx * fs2 - in.dely * fs1);
-    out.ccel = ccel;
     return out;
   }
 

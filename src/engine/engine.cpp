@@ -65,26 +65,46 @@ void Engine::resume(std::vector<double> x_build, std::vector<double> y_build,
   y_build_ = std::move(y_build);
   carry_.set_saved(std::move(contacts));
   carry_.restore(ps_, list_);
+  kicks_.update(ps_, verlet_);
   built_ = true;
 }
 
 void Engine::step() {
   auto t0 = Clock::now();
   ++step_;
-  integrate::initial_integrate(ps_, verlet_);
   integrate::move_kinematic(ps_, motion_, step_, params_.dt, params_.box_width);
+  const bool rebuild_due = integrate_first_half();
   profile_.integrate += seconds_since(t0);
 
   t0 = Clock::now();
-  if (needs_rebuild()) rebuild();
+  if (rebuild_due) rebuild();
   profile_.neighbor += seconds_since(t0);
 
-  compute_forces(true);
-
   t0 = Clock::now();
-  integrate::final_integrate(ps_, verlet_);
-  profile_.integrate += seconds_since(t0);
+  pair_pass(true);
+  profile_.pair += seconds_since(t0);
+  t0 = Clock::now();
+  gather_pass(true);
+  profile_.gather += seconds_since(t0);
+  if (overlap_exceeded_) report_overlap();
   ++profile_.steps;
+}
+
+bool Engine::integrate_first_half() {
+  // The first half kick and drift, fused with the neighbour-list check on
+  // the moved positions (one pass over memory instead of two).
+  if (!built_) return true;
+  const double trigger = 0.25 * params_.skin * params_.skin, dt = params_.dt;
+  const std::size_t n = ps_.size();
+  bool flag = false;
+#pragma omp parallel for schedule(static) reduction(|| : flag) if (use_threads(n))
+  for (std::size_t i = 0; i < n; ++i) {
+    if (is_mobile(ps_.role[i])) integrate::kick_drift(ps_, kicks_, i, dt);
+    const double dx = ps_.x[i] - x_build_[i], dy = ps_.y[i] - y_build_[i];
+    // Written so that a NaN position also triggers (and is caught there).
+    if (!(dx * dx + dy * dy <= trigger)) flag = true;
+  }
+  return flag;
 }
 
 void Engine::set_intruder_velocity(double vx, double vy) {
@@ -96,20 +116,6 @@ void Engine::set_intruder_velocity(double vx, double vy) {
     ps_.vy[i] = vy;
   }
   motion_ = {vx, vy, step_};
-}
-
-bool Engine::needs_rebuild() const {
-  if (!built_) return true;
-  const double trigger = 0.25 * params_.skin * params_.skin;
-  const std::size_t n = ps_.size();
-  bool flag = false;
-#pragma omp parallel for schedule(static) reduction(|| : flag) if (use_threads(n))
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = ps_.x[i] - x_build_[i], dy = ps_.y[i] - y_build_[i];
-    // Written so that a NaN position also triggers (and is caught there).
-    if (!(dx * dx + dy * dy <= trigger)) flag = true;
-  }
-  return flag;
 }
 
 void Engine::wrap_and_check() {
@@ -143,6 +149,7 @@ void Engine::rebuild() {
   ps_.permute(builder_.cell_order(ps_));
   builder_.build(ps_, list_);
   if (built_) carry_.restore(ps_, list_);
+  kicks_.update(ps_, verlet_);
   x_build_ = ps_.x;
   y_build_ = ps_.y;
   built_ = true;
@@ -154,17 +161,17 @@ void Engine::compute_forces(bool update_history) {
   pair_pass(update_history);
   profile_.pair += seconds_since(t0);
   t0 = Clock::now();
-  gather_pass();
-  integrate::add_gravity(ps_, params_.gravity);
+  gather_pass(false);
   profile_.gather += seconds_since(t0);
-  if (worst_overlap_ > params_.max_overlap_fraction) report_overlap();
+  if (overlap_exceeded_) report_overlap();
 }
 
 void Engine::pair_pass(bool update_history) {
   const std::size_t n = ps_.size();
-  double worst = 0;
+  const double limit = params_.max_overlap_fraction;
+  bool exceeded = false;
   auto& L = list_;
-#pragma omp parallel for schedule(static) reduction(max : worst) if (use_threads(n))
+#pragma omp parallel for schedule(static) reduction(|| : exceeded) if (use_threads(n))
   for (std::size_t i = 0; i < n; ++i) {
     const double xi = ps_.x[i], yi = ps_.y[i], ri = ps_.radius[i];
     const bool i_mobile = is_mobile(ps_.role[i]);
@@ -175,9 +182,13 @@ void Engine::pair_pass(bool update_history) {
       const double rsq = delx * delx + dely * dely;
       const double rj = ps_.radius[j], radsum = ri + rj;
       if (rsq >= radsum * radsum) {
-        L.touch[k] = 0;
-        L.shear[k] = {};
-        L.force[k] = {};
+        // Apart: forget the history. The force of a non-touching entry is
+        // kept at zero, so it is written only when the contact ends.
+        if (L.touch[k]) {
+          L.touch[k] = 0;
+          L.shear[k] = {};
+          L.force[k] = {};
+        }
         continue;
       }
       const double meff = contact::HertzHistory::effective_mass(ps_.mass[i], ps_.mass[j], i_mobile,
@@ -186,15 +197,20 @@ void Engine::pair_pass(bool update_history) {
                                   ri, rj, ps_.omega[i], ps_.omega[j], meff};
       L.force[k] = law_.evaluate(in, rsq, L.shear[k], update_history);
       L.touch[k] = 1;
-      worst = std::max(worst, (radsum - std::sqrt(rsq)) / std::min(ri, rj));
+      // The overlap guard without a square root: overlap > limit * min(ri, rj).
+      const double r_min = radsum - limit * std::min(ri, rj);
+      if (rsq < r_min * r_min) exceeded = true;
     }
   }
-  worst_overlap_ = worst;
+  overlap_exceeded_ = exceeded;
 }
 
-void Engine::gather_pass() {
+void Engine::gather_pass(bool final_kick) {
+  // Per particle: its own entries, then the entries naming it as partner,
+  // then gravity, then (in a step) the second half kick.
   const std::size_t n = ps_.size();
   const auto& L = list_;
+  const double g = params_.gravity;
 #pragma omp parallel for schedule(static) if (use_threads(n))
   for (std::size_t p = 0; p < n; ++p) {
     double fx = 0, fy = 0, tq = 0;
@@ -213,6 +229,10 @@ void Engine::gather_pass() {
     ps_.fx[p] = fx;
     ps_.fy[p] = fy;
     ps_.torque[p] = tq;
+    if (is_mobile(ps_.role[p])) {
+      integrate::add_gravity(ps_, p, g);
+      if (final_kick) integrate::half_kick(ps_, kicks_, p);
+    }
   }
 }
 

@@ -72,15 +72,15 @@ class Engine {
   // The touching contacts keyed by stable ids (for checkpoints).
   std::vector<neighbor::HistoryCarry::Saved> contacts() const;
   double kinetic_energy() const;  // translational + rotational, mobile grains only
-  double largest_overlap_fraction() const { return worst_overlap_; }
+
 
  private:
-  bool needs_rebuild() const;
+  bool integrate_first_half();  // true when the neighbour list must be rebuilt
   void rebuild();
   void wrap_and_check();
   void compute_forces(bool update_history);
   void pair_pass(bool update_history);
-  void gather_pass();
+  void gather_pass(bool final_kick);
   [[noreturn]] void report_overlap() const;
 
   Particles ps_;
@@ -93,7 +93,8 @@ class Engine {
   integrate::KinematicMotion motion_;
   std::vector<double> x_build_, y_build_;
   std::int64_t step_ = 0;
-  double worst_overlap_ = 0;
+  integrate::KickFactors kicks_;
+  bool overlap_exceeded_ = false;
   bool built_ = false;
   Profile profile_;
 };

@@ -1,7 +1,6 @@
 #include "integrate/velocity_verlet.hpp"
 
 #include "core/error.hpp"
-#include "core/parallel.hpp"
 
 namespace dragdem::integrate {
 
@@ -13,43 +12,29 @@ Inertia parse_inertia(const std::string& s) {
 
 std::string to_string(Inertia i) { return i == Inertia::Sphere ? "sphere" : "disc"; }
 
-void initial_integrate(Particles& ps, const VerletParams& p) {
-  const double dtv = p.dt, dtf = 0.5 * p.dt;
+void KickFactors::update(const Particles& ps, const VerletParams& p) {
+  const double dtf = 0.5 * p.dt;
   const double dtfrotate = dtf / inertia_factor(p.inertia);
-  const std::size_t n = ps.size();
-#pragma omp parallel for schedule(static) if (use_threads(n))
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!is_mobile(ps.role[i])) continue;
-    const double dtfm = dtf / ps.mass[i];
-    ps.vx[i] += dtfm * ps.fx[i];
-    ps.vy[i] += dtfm * ps.fy[i];
-    ps.x[i] += dtv * ps.vx[i];
-    ps.y[i] += dtv * ps.vy[i];
-    const double dtirotate = dtfrotate / (ps.radius[i] * ps.radius[i] * ps.mass[i]);
-    ps.omega[i] += dtirotate * ps.torque[i];
+  dtfm.resize(ps.size());
+  dtirotate.resize(ps.size());
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    dtfm[i] = dtf / ps.mass[i];
+    dtirotate[i] = dtfrotate / (ps.radius[i] * ps.radius[i] * ps.mass[i]);
   }
+}
+
+void initial_integrate(Particles& ps, const VerletParams& p) {
+  KickFactors k;
+  k.update(ps, p);
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (is_mobile(ps.role[i])) kick_drift(ps, k, i, p.dt);
 }
 
 void final_integrate(Particles& ps, const VerletParams& p) {
-  const double dtf = 0.5 * p.dt;
-  const double dtfrotate = dtf / inertia_factor(p.inertia);
-  const std::size_t n = ps.size();
-#pragma omp parallel for schedule(static) if (use_threads(n))
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!is_mobile(ps.role[i])) continue;
-    const double dtfm = dtf / ps.mass[i];
-    ps.vx[i] += dtfm * ps.fx[i];
-    ps.vy[i] += dtfm * ps.fy[i];
-    const double dtirotate = dtfrotate / (ps.radius[i] * ps.radius[i] * ps.mass[i]);
-    ps.omega[i] += dtirotate * ps.torque[i];
-  }
-}
-
-void add_gravity(Particles& ps, double g) {
-  const std::size_t n = ps.size();
-#pragma omp parallel for schedule(static) if (use_threads(n))
-  for (std::size_t i = 0; i < n; ++i)
-    if (is_mobile(ps.role[i])) ps.fy[i] += ps.mass[i] * -g;
+  KickFactors k;
+  k.update(ps, p);
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (is_mobile(ps.role[i])) half_kick(ps, k, i);
 }
 
 void move_kinematic(Particles& ps, const KinematicMotion& m, std::int64_t step, double dt,

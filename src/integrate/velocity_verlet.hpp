@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/particles.hpp"
 
@@ -21,12 +22,33 @@ struct VerletParams {
   Inertia inertia = Inertia::Sphere;
 };
 
-// First half: v and spin half-kicked with the previous forces, x drifted.
+// The per-particle factors of the half kicks, dt/2 / m and dt/2 / (I* m r^2),
+// computed once per storage order with LAMMPS's expressions, so the kicks
+// below give LAMMPS's values without a division per particle per step.
+struct KickFactors {
+  std::vector<double> dtfm, dtirotate;
+  void update(const Particles& ps, const VerletParams& p);
+};
+
+// The two halves of the step for particle i (mobile grains only).
+inline void half_kick(Particles& ps, const KickFactors& k, std::size_t i) {
+  ps.vx[i] += k.dtfm[i] * ps.fx[i];
+  ps.vy[i] += k.dtfm[i] * ps.fy[i];
+  ps.omega[i] += k.dtirotate[i] * ps.torque[i];
+}
+inline void kick_drift(Particles& ps, const KickFactors& k, std::size_t i, double dt) {
+  ps.vx[i] += k.dtfm[i] * ps.fx[i];
+  ps.vy[i] += k.dtfm[i] * ps.fy[i];
+  ps.x[i] += dt * ps.vx[i];
+  ps.y[i] += dt * ps.vy[i];
+  ps.omega[i] += k.dtirotate[i] * ps.torque[i];
+}
+// Gravity along -y as LAMMPS fix gravity adds it, after the pair forces.
+inline void add_gravity(Particles& ps, std::size_t i, double g) { ps.fy[i] += ps.mass[i] * -g; }
+
+// Whole-store versions (used by tests and tools; the engine fuses them).
 void initial_integrate(Particles& ps, const VerletParams& p);
-// Second half: v and spin half-kicked with the new forces.
 void final_integrate(Particles& ps, const VerletParams& p);
-// Gravity on mobile grains only, added after the pair forces (LAMMPS fix gravity).
-void add_gravity(Particles& ps, double g);
 
 // Kinematic disks at step n: x = ref + V (n - origin) dt - image * W, v = V.
 struct KinematicMotion {

@@ -89,19 +89,14 @@ LammpsExport export_lammps(const config::Config& c, const io::Checkpoint& bed, c
     a.x = x;
     a.y = ps.y[i];
     a.z = 0;
-    if (ps.role[i] == Role::Intruder) {
-      // dragdem's set_intruder_velocity gives the disks the drag velocity
-      // before the first step; fix move does the same from then on.
-      a.vx = v;
-      a.vy = 0;
-      a.wz = 0;
-    } else if (ps.role[i] == Role::Wall) {
-      a.vx = a.vy = a.wz = 0;
-    } else {
-      a.vx = ps.vx[i];
-      a.vy = ps.vy[i];
-      a.wz = ps.omega[i];
-    }
+    // Velocities and spins as in the bed, the intruder's included (at rest in
+    // a fresh bed): LAMMPS's setup forces then equal the bed's saved forces
+    // (up to the tangential history), which dragdem's first step uses; the
+    // drag velocity starts with fix move in the first step, as dragdem's
+    // set_intruder_velocity does.
+    a.vx = ps.vx[i];
+    a.vy = ps.vy[i];
+    a.wz = ps.omega[i];
     ymin = std::min(ymin, ps.y[i] - ps.radius[i]);
     top = std::max(top, ps.y[i] + ps.radius[i]);
     d.atoms.push_back(a);

@@ -150,8 +150,16 @@ Collision collide(const Disk& a, const Disk& b, const EngineParams& ep, long max
     const Momenta m = momenta(e.particles());
     c.max_momentum_error =
         std::max(c.max_momentum_error, std::hypot(m.px - m0.px, m.py - m0.py) / m0.scale_p);
+    // The normal part of the pair force on the entry's owner (slot 0 of two)
+    // is ccel * del with del = x_0 - x_1; the tangential part is perpendicular
+    // to del, so ccel = (F . del) / |del|^2.
     for (std::size_t k = 0; k < e.list().entries(); ++k)
-      if (e.list().touch[k]) c.min_ccel = std::min(c.min_ccel, e.list().force[k].ccel);
+      if (e.list().touch[k]) {
+        const auto& ps = e.particles();
+        const double dx = ps.x[0] - ps.x[1], dy = ps.y[0] - ps.y[1];
+        const auto& f = e.list().force[k];
+        c.min_ccel = std::min(c.min_ccel, (f.fx * dx + f.fy * dy) / (dx * dx + dy * dy));
+      }
     if (xi > 0) {
       touched = true;
       ++c.contact_steps;
