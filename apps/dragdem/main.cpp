@@ -16,6 +16,7 @@
 #include "campaign/sweep.hpp"
 #include "report/report.hpp"
 #include "run/drag_run.hpp"
+#include "run/stop.hpp"
 
 namespace fs = std::filesystem;
 using namespace dragdem;
@@ -80,10 +81,18 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "dragdem 0.1.0");
 
   Common run_opts;
-  std::string run_bed, run_out;
+  std::string run_bed, run_out, run_resume;
   auto* run = app.add_subcommand("run", "drag an intruder through a bed (pours and settles one when none is given "
-                                        "or cached) and write a run directory");
-  add_common(run, run_opts);
+                                        "or cached) and write a run directory; Ctrl-C stops it with a checkpoint");
+  run->add_option("config", run_opts.config, "configuration file (TOML); see examples/demo.toml")->check(CLI::ExistingFile);
+  run->add_option("--set", run_opts.sets, "override one key, e.g. --set intruder.velocity=5 (repeatable)");
+  run->add_option("-j,--threads", run_opts.threads, "OpenMP threads (default: run.threads, 0 = all cores)")
+      ->check(CLI::Range(0, 1024));
+  run->add_flag("-q,--quiet", run_opts.quiet, "no progress lines");
+  run->add_option("--resume", run_resume,
+                  "continue the interrupted run in this directory from its checkpoint.ckpt, exactly as if it had "
+                  "not stopped (no CONFIG needed)")
+      ->check(CLI::ExistingDirectory);
   run->add_option("--bed", run_bed, "settled bed checkpoint to start from (overrides bed.file)")->check(CLI::ExistingFile);
   run->add_option("-o,--output", run_out, "run directory (overrides run.output; default runs/<run.name>)");
 
@@ -140,11 +149,21 @@ int main(int argc, char** argv) {
       if (!run_bed.empty()) o.bed = run_bed;
       if (!run_out.empty()) o.output = run_out;
       o.quiet = run_opts.quiet;
-      const auto cfg = load(run_opts);
+      run::install_stop_handlers();
+      config::Config cfg;
+      if (!run_resume.empty()) {
+        if (!run_opts.config.empty() || !run_opts.sets.empty() || o.bed || o.output)
+          throw Error("run --resume DIR takes its configuration from the checkpoint: give no CONFIG, --set, --bed or -o");
+        o.resume = run_resume;
+      } else {
+        if (run_opts.config.empty()) throw Error("run: a configuration file (CONFIG) is required, or --resume DIR");
+        cfg = load(run_opts);
+      }
       const auto summary = run::run_drag(cfg, o);
-      print_summary(summary, o.output ? o.output->string()
-                                      : (cfg.run.output.empty() ? (fs::path("runs") / cfg.run.name).string()
-                                                                : cfg.run.output));
+      print_summary(summary, o.resume   ? o.resume->string()
+                             : o.output ? o.output->string()
+                                        : (cfg.run.output.empty() ? (fs::path("runs") / cfg.run.name).string()
+                                                                  : cfg.run.output));
     } else if (*prep) {
       const auto cfg = load(prep_opts);
       const auto ck = run::prepare_bed(cfg, prep_opts.quiet);
@@ -168,6 +187,9 @@ int main(int argc, char** argv) {
     } else if (*show) {
       fmt::print("{}", config::to_toml(load(show_opts)));
     }
+  } catch (const run::Interrupted& e) {
+    fmt::print(stderr, "dragdem: {}\n", e.what());
+    return 130;
   } catch (const SimulationError& e) {
     fmt::print(stderr, "dragdem: simulation stopped: {}\n", e.what());
     return 2;

@@ -202,6 +202,8 @@ const std::vector<Field>& fields() {
     v.push_back(number("output", "sample_interval", 0, kInf, true, [](Config& c) -> double& { return c.output.sample_interval; }));
     v.push_back(integer<int>("output", "dump_every", 0, 1'000'000'000, [](Config& c) -> int& { return c.output.dump_every; }));
     v.push_back(number("output", "checkpoint_every", 0, kInf, false, [](Config& c) -> double& { return c.output.checkpoint_every; }));
+    v.push_back(integer<std::int64_t>("output", "checkpoint_steps", 0, std::numeric_limits<std::int64_t>::max(),
+                                      [](Config& c) -> std::int64_t& { return c.output.checkpoint_steps; }));
     v.push_back(integer<int>("output", "theta_bins", 4, 100000, [](Config& c) -> int& { return c.output.theta_bins; }));
     v.push_back(integer<int>("output", "stats_bin", 1, 1'000'000, [](Config& c) -> int& { return c.output.stats_bin; }));
     v.push_back(string("output", "gzip", {"auto", "yes", "no"}, false, [](Config& c) -> std::string& { return c.output.gzip; }));

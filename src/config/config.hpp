@@ -64,7 +64,8 @@ struct TimeSection {
 struct OutputSection {
   double sample_interval = 5e-4;
   int dump_every = 0;              // steps between LAMMPS dump frames (0: none)
-  double checkpoint_every = 300;   // wall-clock seconds between checkpoints (0: only at the end)
+  double checkpoint_every = 300;   // wall-clock seconds between checkpoints (0: none)
+  std::int64_t checkpoint_steps = 0;  // steps between checkpoints (0: none)
   int theta_bins = 72;
   int stats_bin = 10;              // samples averaged into one point for steady-state statistics
   std::string gzip = "auto";       // "auto" | "yes" | "no" for the time series

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <span>
 
 #include "analysis/statistics.hpp"
@@ -19,6 +20,7 @@
 #include "io/table.hpp"
 #include "observe/intruder_probe.hpp"
 #include "run/progress.hpp"
+#include "run/stop.hpp"
 
 namespace dragdem::run {
 namespace fs = std::filesystem;
@@ -286,12 +288,14 @@ scene::Intruder usable_intruder(const io::Checkpoint& bed, const std::string& or
 }
 
 // Per-run sampling state: the time series file, the coarse-grained series
-// for statistics and the theta histograms in chunks of samples.
+// for statistics and the theta histograms in chunks of samples. Everything
+// but the file handle goes into run checkpoints, so a resumed run continues
+// its statistics exactly.
 struct Recorder {
   std::unique_ptr<io::TableWriter> series;
   int stats_bin = 10;
   std::vector<double> drag, lift, contacts, torque;  // one point per stats_bin samples
-  double acc[4] = {0, 0, 0, 0};
+  std::vector<double> acc = std::vector<double>(4, 0.0);
   int in_bin = 0;
   std::int64_t samples = 0;
   std::int64_t chunk_samples = 1;
@@ -309,8 +313,35 @@ struct Recorder {
       lift.push_back(acc[1] / stats_bin);
       contacts.push_back(acc[2] / stats_bin);
       torque.push_back(acc[3] / stats_bin);
-      std::fill(std::begin(acc), std::end(acc), 0.0);
+      std::fill(acc.begin(), acc.end(), 0.0);
       in_bin = 0;
+    }
+  }
+
+  json state() const {
+    json ch = json::array();
+    for (const auto& h : chunks) ch.push_back({{"drag", h.drag}, {"lift", h.lift}, {"contacts", h.contacts}, {"samples", h.samples}});
+    return {{"stats_bin", stats_bin}, {"drag", drag}, {"lift", lift}, {"contacts", contacts}, {"torque", torque},
+            {"acc", acc}, {"in_bin", in_bin}, {"samples", samples}, {"chunk_samples", chunk_samples}, {"chunks", ch}};
+  }
+  void restore(const json& j) {
+    stats_bin = j.at("stats_bin");
+    drag = j.at("drag").get<std::vector<double>>();
+    lift = j.at("lift").get<std::vector<double>>();
+    contacts = j.at("contacts").get<std::vector<double>>();
+    torque = j.at("torque").get<std::vector<double>>();
+    acc = j.at("acc").get<std::vector<double>>();
+    in_bin = j.at("in_bin");
+    samples = j.at("samples");
+    chunk_samples = j.at("chunk_samples");
+    chunks.clear();
+    for (const auto& h : j.at("chunks")) {
+      observe::ThetaHistogram t(static_cast<int>(h.at("drag").size()));
+      t.drag = h.at("drag").get<std::vector<double>>();
+      t.lift = h.at("lift").get<std::vector<double>>();
+      t.contacts = h.at("contacts").get<std::vector<double>>();
+      t.samples = h.at("samples");
+      chunks.push_back(std::move(t));
     }
   }
 };
@@ -351,124 +382,199 @@ void write_dump(io::DumpWriter& w, const engine::Engine& e) {
   w.write(f);
 }
 
-}  // namespace
-
-nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
-  config::Config c = c0;
-  if (opt.output) c.run.output = opt.output->string();
-  if (c.run.output.empty()) c.run.output = (fs::path("runs") / c.run.name).string();
-  if (!(c.intruder.velocity > 0))
-    throw Error(fmt::format("{}: intruder.velocity = {}: a drag run needs a velocity > 0", c.source, c.intruder.velocity));
-  set_threads(c.run.threads);
-  const fs::path dir(c.run.output);
-  if (opt.bed) c.bed.file = opt.bed->string();
-
+// Everything one drag run holds while it runs.
+struct Drag {
+  config::Config c;
+  fs::path dir;
+  TimeStep ts;
+  std::unique_ptr<engine::Engine> e;
+  std::unique_ptr<observe::IntruderProbe> probe;
+  Recorder rec;
+  std::unique_ptr<io::DumpWriter> dump;
+  json meta;  // carried into every checkpoint of the run
   std::string origin;
-  auto bed = obtain_bed(c, opt, origin);
-  const auto intruder = usable_intruder(bed, origin);
+  std::int64_t step0 = 0, total_steps = 0;
+  std::size_t grains = 0;
+
+  std::int64_t done() const { return e->step_count() - step0; }
+  fs::path series_path() const {
+    return dir / (c.output.gzip == "yes" || (c.output.gzip == "auto" && total_steps / ts.steps_per_sample > 200000)
+                      ? "series.csv.gz"
+                      : "series.csv");
+  }
+  void save(const fs::path& file) {
+    rec.series->flush();
+    if (dump) dump->flush();
+    meta["run_state"] = {{"step0", step0}, {"total_steps", total_steps}, {"config", config::to_toml(c)},
+                         {"recorder", rec.state()}, {"dump_frames", dump ? dump->frames_written() : 0}};
+    io::write_checkpoint(file, checkpoint_of(*e, meta));
+  }
+};
+
+const std::vector<std::string> kSeriesColumns{"t", "x", "F_D", "F_L", "torque", "N"};
+
+void open_outputs(Drag& d, std::int64_t keep_rows) {
+  // On resume the series keeps exactly the rows the checkpoint had seen:
+  // rows written after it are dropped and will be written again, identically.
+  std::optional<io::Table> old;
+  if (keep_rows > 0) old = io::read_table(d.series_path());
+  if (old && static_cast<std::int64_t>(old->rows()) < keep_rows)
+    throw Error(fmt::format("{}: has {} rows but the checkpoint saw {}: the outputs do not belong to this checkpoint",
+                            d.series_path().string(), old->rows(), keep_rows));
+  const bool gz = io::has_gz_extension(d.series_path());
+  d.rec.series = std::make_unique<io::TableWriter>(d.series_path(), kSeriesColumns, gz, 10);
+  if (old)
+    for (std::int64_t r = 0; r < keep_rows; ++r) {
+      std::vector<double> row;
+      for (const auto& col : old->data) row.push_back(col[static_cast<std::size_t>(r)]);
+      d.rec.series->row(row);
+    }
+  if (d.c.output.dump_every > 0) d.dump = std::make_unique<io::DumpWriter>(d.dir / "dump.lammpstrj");
+}
+
+Drag start_fresh(config::Config c, const RunOptions& opt) {
+  Drag d;
+  d.dir = c.run.output;
+  auto bed = obtain_bed(c, opt, d.origin);
+  const auto intruder = usable_intruder(bed, d.origin);
   if (intruder.shape.id != "imported" && intruder.shape.id != shape_of(c).id)
-    throw Error(fmt::format("bed '{}' was prepared for intruder {}, but intruder.shape = \"{}\"", origin,
+    throw Error(fmt::format("bed '{}' was prepared for intruder {}, but intruder.shape = \"{}\"", d.origin,
                             intruder.shape.id, c.intruder.shape));
   if (bed.box_width != c.bed.width) {
     say(opt.quiet, fmt::format("[run] note: the bed is {} d wide; bed.width = {} is ignored", bed.box_width, c.bed.width));
     c.bed.width = bed.box_width;
   }
-  fs::create_directories(dir);
-  io::write_file_atomically(dir / "config.toml", config::to_toml(c));
-
-  const auto ts = choose_time_step(c, c.intruder.velocity + c.time.impact_margin);
-  auto ep = engine_params(c, ts.dt, bed.box_width);
+  fs::create_directories(d.dir);
+  io::write_file_atomically(d.dir / "config.toml", config::to_toml(c));
+  d.c = c;
+  d.ts = choose_time_step(c, c.intruder.velocity + c.time.impact_margin);
+  auto ep = engine_params(c, d.ts.dt, bed.box_width);
   ep.y_ceiling = ceiling_for(bed.particles, c.intruder.velocity, c.time.gravity);
-  const json bed_meta = bed.meta;
-  auto e = engine_from(std::move(bed), ep);
-  const std::size_t grains = e->particles().count(Role::Grain);
-  e->set_intruder_velocity(c.intruder.velocity, 0.0);
-  const std::int64_t step0 = e->step_count();
-  const auto total_steps = static_cast<std::int64_t>(std::llround(c.intruder.travel / c.intruder.velocity / ts.dt));
-  say(opt.quiet, fmt::format("[run] {}: {} at v = {}, mu = {}, depth h = {:.2f}, travel {} d: {} steps of dt = {:.4g} "
-                             "({}); bed: {}",
-                             c.run.name, intruder.shape.id, c.intruder.velocity, c.material.contact.mu,
-                             bed_meta.value("depth", 0.0), c.intruder.travel, total_steps, ts.dt, ts.source, origin));
+  d.meta = bed.meta;
+  d.meta["kind"] = "run";
+  d.meta["bed_origin"] = d.origin;
+  d.e = engine_from(std::move(bed), ep);
+  d.e->set_intruder_velocity(c.intruder.velocity, 0.0);
+  d.step0 = d.e->step_count();
+  d.total_steps = static_cast<std::int64_t>(std::llround(c.intruder.travel / c.intruder.velocity / d.ts.dt));
+  d.probe = std::make_unique<observe::IntruderProbe>(intruder, d.e->particles().size(), c.output.theta_bins);
+  d.rec.stats_bin = c.output.stats_bin;
+  const std::int64_t expected = d.total_steps / d.ts.steps_per_sample;
+  d.rec.chunk_samples = std::max<std::int64_t>(d.rec.stats_bin, (expected / 200 / d.rec.stats_bin + 1) * d.rec.stats_bin);
+  open_outputs(d, 0);
+  return d;
+}
 
-  observe::IntruderProbe probe(intruder, e->particles().size(), c.output.theta_bins);
-  Recorder rec;
-  rec.stats_bin = c.output.stats_bin;
-  const std::int64_t expected = total_steps / ts.steps_per_sample;
-  rec.chunk_samples = std::max<std::int64_t>(rec.stats_bin, (expected / 200 / rec.stats_bin + 1) * rec.stats_bin);
-  const bool gz = c.output.gzip == "yes" || (c.output.gzip == "auto" && expected > 200000);
-  rec.series = std::make_unique<io::TableWriter>(dir / (gz ? "series.csv.gz" : "series.csv"),
-                                                 std::vector<std::string>{"t", "x", "F_D", "F_L", "torque", "N"}, gz, 10);
-  std::unique_ptr<io::DumpWriter> dump;
-  if (c.output.dump_every > 0) dump = std::make_unique<io::DumpWriter>(dir / "dump.lammpstrj");
+Drag start_resume(const fs::path& dir, const RunOptions& opt) {
+  const fs::path file = dir / "checkpoint.ckpt";
+  if (!fs::exists(file))
+    throw Error(fmt::format("--resume {}: there is no checkpoint.ckpt in that directory (nothing to resume; a "
+                            "finished run has final.ckpt and needs no resuming)",
+                            dir.string()));
+  auto ck = io::read_checkpoint(file);
+  if (ck.meta.value("kind", "") != "run" || !ck.meta.contains("run_state"))
+    throw Error(fmt::format("{}: not a checkpoint of a drag run", file.string()));
+  Drag d;
+  d.dir = dir;
+  const json rs = ck.meta.at("run_state");
+  d.c = config::parse_config(rs.at("config").get<std::string>(), file.string() + " (its configuration)");
+  d.c.run.output = dir.string();
+  if (opt.quiet) d.c.output.progress_every = 0;
+  d.origin = ck.meta.value("bed_origin", std::string("?"));
+  d.ts = choose_time_step(d.c, d.c.intruder.velocity + d.c.time.impact_margin);
+  if (d.ts.dt != ck.dt) throw Error(fmt::format("{}: the checkpoint's dt {} differs from its configuration's {}", file.string(), ck.dt, d.ts.dt));
+  const auto intruder = usable_intruder(ck, file.string());
+  auto ep = engine_params(d.c, d.ts.dt, ck.box_width);
+  ep.y_ceiling = ceiling_for(ck.particles, d.c.intruder.velocity, d.c.time.gravity);
+  d.meta = ck.meta;
+  d.step0 = rs.at("step0");
+  d.total_steps = rs.at("total_steps");
+  d.e = engine_from(std::move(ck), ep);
+  d.probe = std::make_unique<observe::IntruderProbe>(intruder, d.e->particles().size(), d.c.output.theta_bins);
+  d.rec.restore(rs.at("recorder"));
+  open_outputs(d, d.rec.samples);
+  say(opt.quiet, fmt::format("[run] resuming {} at step {} of {} ({} samples kept)", dir.string(), d.done(),
+                             d.total_steps, d.rec.samples));
+  return d;
+}
 
-  json meta = bed_meta;
-  meta["kind"] = "run";
-  auto save = [&](const fs::path& file) {
-    meta["intruder"] = scene::to_json(intruder);
-    io::write_checkpoint(file, checkpoint_of(*e, meta));
-  };
+enum class Outcome { Finished, Interrupted, Failed };
 
-  Progress progress("drag", total_steps, ts.dt, grains, opt.quiet ? 0.0 : c.output.progress_every);
+Outcome drag_loop(Drag& d, const RunOptions& opt, std::string& failure, double& output_seconds) {
+  const auto& c = d.c;
+  Progress progress("drag", d.total_steps, d.ts.dt, d.grains, opt.quiet ? 0.0 : c.output.progress_every);
   auto last_ckpt = std::chrono::steady_clock::now();
-  double output_seconds = 0;
-  std::string failure;
+  const std::int64_t first = d.done() + 1;
   try {
-    for (std::int64_t k = 1; k <= total_steps; ++k) {
-      e->step();
-      if (k % ts.steps_per_sample == 0) {
+    for (std::int64_t k = first; k <= d.total_steps; ++k) {
+      d.e->step();
+      if (k % d.ts.steps_per_sample == 0) {
         const auto t0 = std::chrono::steady_clock::now();
-        const std::size_t chunk = static_cast<std::size_t>(rec.samples / rec.chunk_samples);
-        if (chunk >= rec.chunks.size()) rec.chunks.emplace_back(c.output.theta_bins);
-        auto s = probe.measure(*e, rec.chunks[chunk]);
-        s.t = e->time() - static_cast<double>(step0) * ts.dt;
-        rec.add(s);
+        const auto chunk = static_cast<std::size_t>(d.rec.samples / d.rec.chunk_samples);
+        if (chunk >= d.rec.chunks.size()) d.rec.chunks.emplace_back(c.output.theta_bins);
+        auto s = d.probe->measure(*d.e, d.rec.chunks[chunk]);
+        s.t = static_cast<double>(k) * d.ts.dt;
+        d.rec.add(s);
         output_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
-      if (dump && k % c.output.dump_every == 0) write_dump(*dump, *e);
-      if (c.output.checkpoint_every > 0 &&
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - last_ckpt).count() > c.output.checkpoint_every) {
-        rec.series->flush();
-        save(dir / "checkpoint.ckpt");
+      if (d.dump && k % c.output.dump_every == 0) write_dump(*d.dump, *d.e);
+      const bool by_steps = c.output.checkpoint_steps > 0 && k % c.output.checkpoint_steps == 0;
+      const bool by_time = c.output.checkpoint_every > 0 &&
+                           std::chrono::duration<double>(std::chrono::steady_clock::now() - last_ckpt).count() >
+                               c.output.checkpoint_every;
+      if ((by_steps || by_time) && k < d.total_steps) {
+        d.save(d.dir / "checkpoint.ckpt");
         last_ckpt = std::chrono::steady_clock::now();
       }
-      progress.update(k);
+      if (opt.crash_at_step && k == *opt.crash_at_step) throw SimulatedCrash();
+      if (stop_requested() || (opt.stop_at_step && k == *opt.stop_at_step)) {
+        if (k < d.total_steps) {
+          d.save(d.dir / "checkpoint.ckpt");
+          return Outcome::Interrupted;
+        }
+      }
+      progress.update(k - first + 1);
     }
   } catch (const SimulationError& err) {
     failure = err.what();
+    return Outcome::Failed;
   }
-  const double wall = progress.elapsed();
-  if (failure.empty()) progress.finish(total_steps);
-  rec.series->close();
-  if (dump) dump->close();
+  progress.finish(d.total_steps - first + 1);
+  return Outcome::Finished;
+}
 
-  // Steady state from the drag series, then every mean over that window.
+json summarize(Drag& d, Outcome outcome, const std::string& failure, double wall, std::int64_t steps_run,
+               double output_seconds) {
+  const auto& c = d.c;
+  const auto& rec = d.rec;
+  const auto& ts = d.ts;
   json summary;
   summary["dragdem_version"] = "0.1.0";
   summary["name"] = c.run.name;
-  summary["shape"] = intruder.shape.id;
+  summary["shape"] = d.probe->intruder().shape.id;
   summary["mu"] = c.material.contact.mu;
   summary["velocity"] = c.intruder.velocity;
-  summary["depth"] = bed_meta.value("depth", 0.0);
+  summary["depth"] = d.meta.value("depth", 0.0);
   summary["depth_requested"] = c.intruder.y ? json(nullptr) : json(c.intruder.depth);
-  summary["surface_height"] = bed_meta.value("surface_height", 0.0);
-  summary["bed"] = origin;
-  summary["grains"] = grains;
-  summary["particles"] = e->particles().size();
+  summary["surface_height"] = d.meta.value("surface_height", 0.0);
+  summary["bed"] = d.origin;
+  summary["grains"] = d.grains;
+  summary["particles"] = d.e->particles().size();
   summary["dt"] = ts.dt;
   summary["dt_source"] = ts.source;
   summary["inertia"] = integrate::to_string(c.material.inertia);
-  summary["steps"] = e->step_count() - step0;
+  summary["steps"] = d.done();
   summary["samples"] = rec.samples;
   summary["sample_interval"] = static_cast<double>(ts.steps_per_sample) * ts.dt;
   summary["stats_bin_samples"] = rec.stats_bin;
   summary["threads"] = omp_get_max_threads();
   summary["wall_seconds"] = wall;
-  const auto steps_done = static_cast<double>(e->step_count() - step0);
-  summary["ns_per_grain_step"] = steps_done > 0 ? wall * 1e9 / (steps_done * static_cast<double>(grains)) : 0.0;
-  const auto& pr = e->profile();
+  summary["ns_per_grain_step"] =
+      steps_run > 0 ? wall * 1e9 / (static_cast<double>(steps_run) * static_cast<double>(d.grains)) : 0.0;
+  const auto& pr = d.e->profile();
   summary["profile_seconds"] = {{"integrate", pr.integrate}, {"neighbor", pr.neighbor}, {"pair", pr.pair},
                                 {"gather", pr.gather}, {"output", output_seconds}, {"neighbor_builds", pr.builds}};
-  summary["status"] = failure.empty() ? "ok" : "failed";
+  summary["status"] = outcome == Outcome::Finished ? "ok" : outcome == Outcome::Interrupted ? "interrupted" : "failed";
   if (!failure.empty()) summary["error"] = failure;
   json stats;
   if (rec.drag.size() >= 8) {
@@ -482,22 +588,66 @@ nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
                                {"start_time", static_cast<double>(first_sample) * ts.steps_per_sample * ts.dt},
                                {"end_time", static_cast<double>(rec.samples) * ts.steps_per_sample * ts.dt},
                                {"method", "MSER-5 on the drag and a Geweke drift test (|z| <= 3) on what it keeps; means "
-                                           "with block-averaged standard errors"}};
+                                          "with block-averaged standard errors"}};
     stats["F_D"] = estimate_json(analysis::steady_mean(rec.drag, ss.start));
     stats["F_L"] = estimate_json(analysis::steady_mean(rec.lift, ss.start));
     stats["N"] = estimate_json(analysis::steady_mean(rec.contacts, ss.start));
     stats["torque"] = estimate_json(analysis::steady_mean(rec.torque, ss.start));
-    write_profile(dir / "profile_theta.csv", rec.chunks, rec.chunk_samples, first_sample, c.output.theta_bins);
+    write_profile(d.dir / "profile_theta.csv", rec.chunks, rec.chunk_samples, first_sample, c.output.theta_bins);
   } else {
     summary["steady_state"] = {{"reached", false}, {"reason", "fewer than 8 statistics points: run longer"}};
   }
   summary["means"] = stats;
-  if (failure.empty()) save(dir / "final.ckpt");
-  io::write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
-  if (!failure.empty())
+  return summary;
+}
+
+}  // namespace
+
+nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
+  Drag d;
+  if (opt.resume) {
+    d = start_resume(*opt.resume, opt);
+  } else {
+    config::Config c = c0;
+    if (opt.output) c.run.output = opt.output->string();
+    if (c.run.output.empty()) c.run.output = (fs::path("runs") / c.run.name).string();
+    if (!(c.intruder.velocity > 0))
+      throw Error(fmt::format("{}: intruder.velocity = {}: a drag run needs a velocity > 0", c.source,
+                              c.intruder.velocity));
+    if (opt.bed) c.bed.file = opt.bed->string();
+    set_threads(c.run.threads);
+    d = start_fresh(c, opt);
+  }
+  set_threads(d.c.run.threads);
+  d.grains = d.e->particles().count(Role::Grain);
+  say(opt.quiet, fmt::format("[run] {}: {} at v = {}, mu = {}, depth h = {:.2f}, travel {} d: {} steps of dt = {:.4g} "
+                             "({}); bed: {}",
+                             d.c.run.name, d.probe->intruder().shape.id, d.c.intruder.velocity,
+                             d.c.material.contact.mu, d.meta.value("depth", 0.0), d.c.intruder.travel, d.total_steps,
+                             d.ts.dt, d.ts.source, d.origin));
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::int64_t done_before = d.done();
+  std::string failure;
+  double output_seconds = 0;
+  const Outcome outcome = drag_loop(d, opt, failure, output_seconds);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  d.rec.series->close();
+  if (d.dump) d.dump->close();
+  auto summary = summarize(d, outcome, failure, wall, d.done() - done_before, output_seconds);
+  if (outcome == Outcome::Finished) {
+    d.save(d.dir / "final.ckpt");
+    fs::remove(d.dir / "checkpoint.ckpt");
+  }
+  io::write_file_atomically(d.dir / "summary.json", summary.dump(2) + "\n");
+  if (outcome == Outcome::Interrupted)
+    throw Interrupted(fmt::format("interrupted at step {} of {}; the state is saved in {}. Resume with:\n  dragdem run "
+                                  "--resume {}",
+                                  d.done(), d.total_steps, (d.dir / "checkpoint.ckpt").string(), d.dir.string()));
+  if (outcome == Outcome::Failed)
     throw SimulationError(failure + fmt::format("\nThe outputs so far are in {}; the last good checkpoint (if any) is "
                                                 "{}.",
-                                                dir.string(), (dir / "checkpoint.ckpt").string()));
+                                                d.dir.string(), (d.dir / "checkpoint.ckpt").string()));
   return summary;
 }
 

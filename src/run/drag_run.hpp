@@ -13,6 +13,7 @@
 #include <string>
 
 #include "config/config.hpp"
+#include "core/error.hpp"
 #include "engine/engine.hpp"
 #include "io/checkpoint.hpp"
 #include "nlohmann/json.hpp"
@@ -39,8 +40,21 @@ TimeStep choose_time_step(const config::Config& c, double impact_speed);
 struct RunOptions {
   std::optional<std::filesystem::path> bed;     // overrides bed.file
   std::optional<std::filesystem::path> output;  // overrides run.output
+  // Continue the interrupted run in this directory from its checkpoint.ckpt
+  // (the configuration comes from the checkpoint).
+  std::optional<std::filesystem::path> resume;
   bool quiet = false;
+  // For tests: stop (as on SIGINT) or die without a word (as on SIGKILL) after this step.
+  std::optional<std::int64_t> stop_at_step, crash_at_step;
 };
+
+// A run stopped by SIGINT/SIGTERM after writing its checkpoint; what() says how to resume.
+class Interrupted : public Error {
+ public:
+  using Error::Error;
+};
+// Thrown by RunOptions::crash_at_step: leaves everything as a SIGKILL would.
+class SimulatedCrash : public std::exception {};
 
 // Pours and settles a bed for this configuration; returns it as a checkpoint
 // (meta.kind = "bed", with the intruder, the free surface and the achieved depth).

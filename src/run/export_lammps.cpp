@@ -111,8 +111,14 @@ LammpsExport export_lammps(const config::Config& c, const io::Checkpoint& bed, c
   d.zlo = -0.5;
   d.zhi = 0.5;
   const double depth = bed.meta.value("depth", std::nan(""));
-  const std::string shape =
-      bed.meta.contains("intruder") ? bed.meta["intruder"]["shape"].value("id", std::string("?")) : std::string("?");
+  std::string shape = "?";
+  double centre_x = std::nan("");
+  if (bed.meta.contains("intruder") && bed.meta["intruder"].is_object()) {
+    const auto& in = bed.meta["intruder"];
+    if (in.contains("shape") && in["shape"].is_object()) shape = in["shape"].value("id", shape);
+    if (in.contains("centre") && in["centre"].is_array() && !in["centre"].empty() && in["centre"][0].is_number())
+      centre_x = in["centre"][0].get<double>();
+  }
   d.title = fmt::format("dragdem bed exported by export-lammps: {} grains (type 1), {} wall disks (type 2), {} "
                         "intruder disks (type 3, {}), box width {}, depth h = {:.3f}",
                         out.grains, out.wall, out.intruder, shape, W, depth);
@@ -127,8 +133,8 @@ LammpsExport export_lammps(const config::Config& c, const io::Checkpoint& bed, c
   // ---- in.drag ---------------------------------------------------------
   const auto& k = c.material.contact;
   const std::int64_t sps = ts.steps_per_sample;
-  // Thermo every ~5 % of the run, a whole number of samples (the running
-  // means are computed on sample steps only).
+  // Thermo every ~5 % of the run, a whole number of samples (fix running's
+  // output interval).
   const std::int64_t thermo = sps * std::max<std::int64_t>(1, (steps / 20 + sps / 2) / sps);
   const bool disc = c.material.inertia == integrate::Inertia::Disc;
   std::string s;
@@ -151,8 +157,7 @@ LammpsExport export_lammps(const config::Config& c, const io::Checkpoint& bed, c
   line(fmt::format("# Configuration: {}", c.source.empty() ? std::string("(built in)") : c.source));
   line(fmt::format("# Bed: {} grains, {} wall disks, {} intruder disks ({}), box width {}, free surface y = {:.3f},",
                    out.grains, out.wall, out.intruder, shape, W, bed.meta.value("surface_height", std::nan(""))));
-  line(fmt::format("#      intruder depth h = {:.3f}, centre x = {:.4f} at the start.", depth,
-                   bed.meta.contains("intruder") ? bed.meta["intruder"]["centre"].at(0).get<double>() : std::nan("")));
+  line(fmt::format("#      intruder depth h = {:.3f}, centre x = {:.4f} at the start.", depth, centre_x));
   line(fmt::format("# Drag: v = {} along +x, mu = {}, {} steps of dt = {} ({} time units, {:.4g} d of travel).", v,
                    k.mu, steps, num(ts.dt), num(static_cast<double>(steps) * ts.dt),
                    static_cast<double>(steps) * ts.dt * v));
@@ -171,7 +176,7 @@ LammpsExport export_lammps(const config::Config& c, const io::Checkpoint& bed, c
   line("#");
   line("# Run:   lmp -in in.drag                        (in this directory; one core)");
   line("#        mpirun -np 2 lmp -in in.drag           (two MPI ranks; as root add --allow-run-as-root)");
-  line(fmt::format("# Options: -var steps N (default {}), -var series 0 (no time-series file)", steps));
+  line(fmt::format("# Options: -var steps N (default {}; N >= {}), -var series 0 (no time-series file)", steps, sps));
   line("# Output: thermo: step, time, F_D = -F_x and F_L = F_y on the intruder (instantaneous), and their");
   line("#   running means over every step so far.");
   line(fmt::format("#   drag_series.txt: step, F_D, F_L every {} steps ({} time units: dragdem's sample interval; its",

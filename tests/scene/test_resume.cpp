@@ -1,0 +1,99 @@
+// Exact continuation of a drag run: stopped (as on SIGINT) or killed (as on
+// SIGKILL, after a periodic checkpoint) and resumed, it writes the same time
+// series, byte for byte, as the run that never stopped.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "config/config.hpp"
+#include "io/atomic_file.hpp"
+#include "run/drag_run.hpp"
+
+namespace {
+
+using namespace dragdem;
+namespace fs = std::filesystem;
+
+const fs::path kRoot = fs::temp_directory_path() / "dragdem-resume-test";
+
+config::Config tiny() {
+  config::Config c;
+  c.run.name = "resume";
+  c.bed.width = 20;
+  c.bed.grains = 300;
+  c.bed.cache = (kRoot / "beds").string();
+  c.intruder.length_x = 4;
+  c.intruder.length_y = 4;
+  c.intruder.depth = 4;
+  c.intruder.velocity = 2.0;
+  c.intruder.travel = 3;
+  c.output.progress_every = 0;
+  c.output.checkpoint_every = 0;
+  return c;
+}
+
+nlohmann::json run_to(const config::Config& c, const fs::path& dir, std::optional<std::int64_t> stop = {},
+                      std::optional<std::int64_t> crash = {}) {
+  run::RunOptions o;
+  o.output = dir;
+  o.quiet = true;
+  o.stop_at_step = stop;
+  o.crash_at_step = crash;
+  return run::run_drag(c, o);
+}
+
+nlohmann::json resume(const fs::path& dir) {
+  run::RunOptions o;
+  o.resume = dir;
+  o.quiet = true;
+  return run::run_drag({}, o);
+}
+
+class Resume : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    fs::remove_all(kRoot);
+    straight_ = run_to(tiny(), kRoot / "straight");
+  }
+  static void TearDownTestSuite() { fs::remove_all(kRoot); }
+  static nlohmann::json straight_;
+};
+nlohmann::json Resume::straight_;
+
+TEST_F(Resume, AfterAStopTheSeriesIsByteIdentical) {
+  const fs::path dir = kRoot / "stopped";
+  EXPECT_THROW(run_to(tiny(), dir, 4321), run::Interrupted);
+  ASSERT_TRUE(fs::exists(dir / "checkpoint.ckpt"));
+  const auto partial = io::read_file(dir / "series.csv");
+  EXPECT_LT(partial.size(), io::read_file(kRoot / "straight" / "series.csv").size());
+  const auto s = resume(dir);
+  EXPECT_EQ(io::read_file(dir / "series.csv"), io::read_file(kRoot / "straight" / "series.csv"));
+  EXPECT_EQ(io::read_file(dir / "profile_theta.csv"), io::read_file(kRoot / "straight" / "profile_theta.csv"));
+  EXPECT_EQ(s["means"], straight_["means"]);
+  EXPECT_EQ(s["steps"], straight_["steps"]);
+  EXPECT_FALSE(fs::exists(dir / "checkpoint.ckpt")) << "a finished run leaves only final.ckpt";
+  EXPECT_TRUE(fs::exists(dir / "final.ckpt"));
+}
+
+TEST_F(Resume, AfterAKillSincePeriodicCheckpointTheSeriesIsByteIdentical) {
+  const fs::path dir = kRoot / "killed";
+  auto c = tiny();
+  c.output.checkpoint_steps = 3000;
+  // Dies at step 7777, 1777 steps after its last checkpoint, with rows
+  // written past it: those are dropped and written again on resume.
+  EXPECT_THROW(run_to(c, dir, {}, 7777), run::SimulatedCrash);
+  ASSERT_TRUE(fs::exists(dir / "checkpoint.ckpt"));
+  resume(dir);
+  EXPECT_EQ(io::read_file(dir / "series.csv"), io::read_file(kRoot / "straight" / "series.csv"));
+}
+
+TEST_F(Resume, RefusesADirectoryWithoutACheckpoint) {
+  try {
+    resume(kRoot / "straight");
+    FAIL() << "resumed a finished run";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("checkpoint.ckpt"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
