@@ -23,11 +23,12 @@ find_package(SQLite3 REQUIRED)
 
 # Warnings and floating-point rules for our own targets only (no global flags).
 # -ffp-contract=off: no fused multiply-add, so results match LAMMPS's Debian
-# build bit for bit and do not depend on -march.
+# build bit for bit and do not depend on -march. -fno-math-errno changes no
+# value; it lets sqrt be vectorised (errno is never read).
 add_library(dragdem_options INTERFACE)
 target_compile_options(dragdem_options INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
-  -ffp-contract=off -fno-fast-math
+  -ffp-contract=off -fno-fast-math -fno-math-errno
   $<$<BOOL:${DRAGDEM_WERROR}>:-Werror>)
 
 # Each layer in src/ is its own static library dragdem_<layer> that links only
@@ -45,4 +46,9 @@ if(DRAGDEM_BUILD_TESTS)
 endif()
 if(DRAGDEM_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+option(DRAGDEM_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(DRAGDEM_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <omp.h>
 
+#include "contact/hertz_batch.hpp"
 #include "core/error.hpp"
 #include "core/parallel.hpp"
 #include "fmt/format.h"
@@ -167,40 +169,61 @@ void Engine::compute_forces(bool update_history) {
 }
 
 void Engine::pair_pass(bool update_history) {
+  // Two stages per block of pairs: a scan that finds the touching ones (and
+  // forgets the history of those that came apart), then the law over the
+  // block in SIMD lanes (contact/hertz_batch.hpp), then the results back
+  // into the list. Each entry belongs to one thread's rows: no races.
   const std::size_t n = ps_.size();
   const double limit = params_.max_overlap_fraction;
+  const int threads = use_threads(n) ? omp_get_max_threads() : 1;
+  if (batches_.size() < static_cast<std::size_t>(threads)) batches_.resize(static_cast<std::size_t>(threads));
   bool exceeded = false;
   auto& L = list_;
-#pragma omp parallel for schedule(static) reduction(|| : exceeded) if (use_threads(n))
-  for (std::size_t i = 0; i < n; ++i) {
-    const double xi = ps_.x[i], yi = ps_.y[i], ri = ps_.radius[i];
-    const bool i_mobile = is_mobile(ps_.role[i]);
-    for (std::uint32_t k = L.offset[i]; k < L.offset[i + 1]; ++k) {
-      const std::uint32_t j = L.partner[k];
-      const double delx = xi - (ps_.x[j] + L.shift[k]);
-      const double dely = yi - ps_.y[j];
-      const double rsq = delx * delx + dely * dely;
-      const double rj = ps_.radius[j], radsum = ri + rj;
-      if (rsq >= radsum * radsum) {
-        // Apart: forget the history. The force of a non-touching entry is
-        // kept at zero, so it is written only when the contact ends.
-        if (L.touch[k]) {
-          L.touch[k] = 0;
-          L.shear[k] = {};
-          L.force[k] = {};
-        }
-        continue;
+#pragma omp parallel num_threads(threads) reduction(|| : exceeded)
+  {
+    contact::ContactBatch& b = batches_[static_cast<std::size_t>(omp_get_thread_num())];
+    b.size = 0;
+    auto flush = [&] {
+      contact::evaluate_batch(law_, b, update_history);
+      for (std::size_t q = 0; q < b.size; ++q) {
+        const std::uint32_t k = b.entry[q];
+        L.force[k] = {b.fx[q], b.fy[q], b.tor[q]};
+        L.shear[k] = {b.sx[q], b.sy[q]};
+        L.touch[k] = 1;
+        // The overlap guard without a square root: overlap > limit * min(ri, rj).
+        const double r_min = b.radi[q] + b.radj[q] - limit * std::min(b.radi[q], b.radj[q]);
+        if (b.rsq[q] < r_min * r_min) exceeded = true;
       }
-      const double meff = contact::HertzHistory::effective_mass(ps_.mass[i], ps_.mass[j], i_mobile,
-                                                                is_mobile(ps_.role[j]));
-      const contact::PairInput in{delx, dely, ps_.vx[i] - ps_.vx[j], ps_.vy[i] - ps_.vy[j],
-                                  ri, rj, ps_.omega[i], ps_.omega[j], meff};
-      L.force[k] = law_.evaluate(in, rsq, L.shear[k], update_history);
-      L.touch[k] = 1;
-      // The overlap guard without a square root: overlap > limit * min(ri, rj).
-      const double r_min = radsum - limit * std::min(ri, rj);
-      if (rsq < r_min * r_min) exceeded = true;
+      b.size = 0;
+    };
+#pragma omp for schedule(static) nowait
+    for (std::size_t i = 0; i < n; ++i) {
+      const double xi = ps_.x[i], yi = ps_.y[i], ri = ps_.radius[i];
+      const bool i_mobile = is_mobile(ps_.role[i]);
+      for (std::uint32_t k = L.offset[i]; k < L.offset[i + 1]; ++k) {
+        const std::uint32_t j = L.partner[k];
+        const double delx = xi - (ps_.x[j] + L.shift[k]);
+        const double dely = yi - ps_.y[j];
+        const double rsq = delx * delx + dely * dely;
+        const double rj = ps_.radius[j], radsum = ri + rj;
+        if (rsq >= radsum * radsum) {
+          // Apart: forget the history. The force of a non-touching entry is
+          // kept at zero, so it is written only when the contact ends.
+          if (L.touch[k]) {
+            L.touch[k] = 0;
+            L.shear[k] = {};
+            L.force[k] = {};
+          }
+          continue;
+        }
+        const double meff = contact::HertzHistory::effective_mass(ps_.mass[i], ps_.mass[j], i_mobile,
+                                                                  is_mobile(ps_.role[j]));
+        b.push(k, {delx, dely, ps_.vx[i] - ps_.vx[j], ps_.vy[i] - ps_.vy[j], ri, rj, ps_.omega[i], ps_.omega[j], meff},
+               rsq, L.shear[k]);
+        if (b.full()) flush();
+      }
     }
+    flush();
   }
   overlap_exceeded_ = exceeded;
 }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "contact/hertz_batch.hpp"
 #include "contact/hertz_history.hpp"
 #include "core/particles.hpp"
 #include "integrate/velocity_verlet.hpp"
@@ -94,6 +95,7 @@ class Engine {
   std::vector<double> x_build_, y_build_;
   std::int64_t step_ = 0;
   integrate::KickFactors kicks_;
+  std::vector<contact::ContactBatch> batches_;  // one per thread, reused every step
   bool overlap_exceeded_ = false;
   bool built_ = false;
   Profile profile_;

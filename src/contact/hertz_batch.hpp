@@ -1,0 +1,50 @@
+#pragma once
+// The same contact law as HertzHistory::evaluate, over a batch of touching
+// pairs in structure-of-arrays form, written without branches so the
+// compiler evaluates several contacts per SIMD instruction. Every lane does
+// exactly the scalar law's operations (IEEE square roots and divisions are
+// correctly rounded in SIMD too, and -ffp-contract=off forbids fused
+// multiply-adds), so the results are bit-identical to the scalar law and to
+// LAMMPS; tests/contact checks this on random contacts.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "contact/hertz_history.hpp"
+
+namespace dragdem::contact {
+
+// A block of touching pairs: inputs (i's view, as PairInput), the history
+// (updated in place) and the outputs (as PairForce).
+struct ContactBatch {
+  static constexpr std::size_t kCapacity = 256;
+  std::size_t size = 0;
+  std::uint32_t entry[kCapacity];
+  double delx[kCapacity], dely[kCapacity], rsq[kCapacity], vrx[kCapacity], vry[kCapacity];
+  double radi[kCapacity], radj[kCapacity], wi[kCapacity], wj[kCapacity], meff[kCapacity];
+  double sx[kCapacity], sy[kCapacity];
+  double fx[kCapacity], fy[kCapacity], tor[kCapacity];
+
+  bool full() const { return size == kCapacity; }
+  void push(std::uint32_t k, const PairInput& in, double r2, Shear s) {
+    entry[size] = k;
+    delx[size] = in.delx;
+    dely[size] = in.dely;
+    rsq[size] = r2;
+    vrx[size] = in.vrx;
+    vry[size] = in.vry;
+    radi[size] = in.radi;
+    radj[size] = in.radj;
+    wi[size] = in.wi;
+    wj[size] = in.wj;
+    meff[size] = in.meff;
+    sx[size] = s.x;
+    sy[size] = s.y;
+    ++size;
+  }
+};
+
+// Evaluates every contact of the batch (update_history as in HertzHistory).
+void evaluate_batch(const HertzHistory& law, ContactBatch& b, bool update_history);
+
+}  // namespace dragdem::contact
