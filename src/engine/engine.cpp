@@ -196,30 +196,43 @@ void Engine::pair_pass(bool update_history) {
       }
       b.size = 0;
     };
+    // Raw pointers, so the compiler need not reload the arrays after every
+    // store into the batch or the list.
+    const double* __restrict x = ps_.x.data();
+    const double* __restrict y = ps_.y.data();
+    const double* __restrict vx = ps_.vx.data();
+    const double* __restrict vy = ps_.vy.data();
+    const double* __restrict w = ps_.omega.data();
+    const double* __restrict rad = ps_.radius.data();
+    const double* __restrict mass = ps_.mass.data();
+    const Role* __restrict role = ps_.role.data();
+    const std::uint32_t* __restrict offset = L.offset.data();
+    const std::uint32_t* __restrict partner = L.partner.data();
+    const double* __restrict shift = L.shift.data();
+    std::uint8_t* __restrict touch = L.touch.data();
+    contact::Shear* __restrict shear = L.shear.data();
 #pragma omp for schedule(static) nowait
     for (std::size_t i = 0; i < n; ++i) {
-      const double xi = ps_.x[i], yi = ps_.y[i], ri = ps_.radius[i];
-      const bool i_mobile = is_mobile(ps_.role[i]);
-      for (std::uint32_t k = L.offset[i]; k < L.offset[i + 1]; ++k) {
-        const std::uint32_t j = L.partner[k];
-        const double delx = xi - (ps_.x[j] + L.shift[k]);
-        const double dely = yi - ps_.y[j];
+      const double xi = x[i], yi = y[i], ri = rad[i];
+      const bool i_mobile = is_mobile(role[i]);
+      for (std::uint32_t k = offset[i]; k < offset[i + 1]; ++k) {
+        const std::uint32_t j = partner[k];
+        const double delx = xi - (x[j] + shift[k]);
+        const double dely = yi - y[j];
         const double rsq = delx * delx + dely * dely;
-        const double rj = ps_.radius[j], radsum = ri + rj;
+        const double rj = rad[j], radsum = ri + rj;
         if (rsq >= radsum * radsum) {
           // Apart: forget the history. The force of a non-touching entry is
           // kept at zero, so it is written only when the contact ends.
-          if (L.touch[k]) {
-            L.touch[k] = 0;
-            L.shear[k] = {};
+          if (touch[k]) {
+            touch[k] = 0;
+            shear[k] = {};
             L.force[k] = {};
           }
           continue;
         }
-        const double meff = contact::HertzHistory::effective_mass(ps_.mass[i], ps_.mass[j], i_mobile,
-                                                                  is_mobile(ps_.role[j]));
-        b.push(k, {delx, dely, ps_.vx[i] - ps_.vx[j], ps_.vy[i] - ps_.vy[j], ri, rj, ps_.omega[i], ps_.omega[j], meff},
-               rsq, L.shear[k]);
+        const double meff = contact::HertzHistory::effective_mass(mass[i], mass[j], i_mobile, is_mobile(role[j]));
+        b.push(k, {delx, dely, vx[i] - vx[j], vy[i] - vy[j], ri, rj, w[i], w[j], meff}, rsq, shear[k]);
         if (b.full()) flush();
       }
     }
@@ -234,24 +247,32 @@ void Engine::gather_pass(bool final_kick) {
   const std::size_t n = ps_.size();
   const auto& L = list_;
   const double g = params_.gravity;
+  const std::uint32_t* __restrict offset = L.offset.data();
+  const std::uint32_t* __restrict rev_offset = L.rev_offset.data();
+  const std::uint32_t* __restrict rev_entry = L.rev_entry.data();
+  const contact::PairForce* __restrict force = L.force.data();
+  const double* __restrict rad = ps_.radius.data();
+  double* __restrict fxs = ps_.fx.data();
+  double* __restrict fys = ps_.fy.data();
+  double* __restrict tqs = ps_.torque.data();
 #pragma omp parallel for schedule(static) if (use_threads(n))
   for (std::size_t p = 0; p < n; ++p) {
     double fx = 0, fy = 0, tq = 0;
-    const double r = ps_.radius[p];
-    for (std::uint32_t k = L.offset[p]; k < L.offset[p + 1]; ++k) {
-      fx += L.force[k].fx;
-      fy += L.force[k].fy;
-      tq -= r * L.force[k].tor;
+    const double r = rad[p];
+    for (std::uint32_t k = offset[p]; k < offset[p + 1]; ++k) {
+      fx += force[k].fx;
+      fy += force[k].fy;
+      tq -= r * force[k].tor;
     }
-    for (std::uint32_t m = L.rev_offset[p]; m < L.rev_offset[p + 1]; ++m) {
-      const auto& f = L.force[L.rev_entry[m]];
+    for (std::uint32_t m = rev_offset[p]; m < rev_offset[p + 1]; ++m) {
+      const auto& f = force[rev_entry[m]];
       fx -= f.fx;
       fy -= f.fy;
       tq -= r * f.tor;
     }
-    ps_.fx[p] = fx;
-    ps_.fy[p] = fy;
-    ps_.torque[p] = tq;
+    fxs[p] = fx;
+    fys[p] = fy;
+    tqs[p] = tq;
     if (is_mobile(ps_.role[p])) {
       integrate::add_gravity(ps_, p, g);
       if (final_kick) integrate::half_kick(ps_, kicks_, p);
