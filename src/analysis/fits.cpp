@@ -190,16 +190,20 @@ LinearFit linear_least_squares(const std::vector<std::vector<double>>& columns, 
   return solve("linear fit", columns, y, yerr);
 }
 
-LineFit fit_line(std::span<const double> x, std::span<const double> y, std::span<const double> yerr) {
+namespace {
+
+LineFit line_named(const char* what, std::span<const double> x, std::span<const double> y,
+                   std::span<const double> yerr) {
   if (x.size() != y.size())
-    throw Error("line fit: " + std::to_string(x.size()) + " abscissae for " + std::to_string(y.size()) + " values");
+    throw Error(std::string(what) + ": " + std::to_string(x.size()) + " abscissae for " + std::to_string(y.size()) +
+                " values");
   // Centred abscissa for conditioning; the intercept is shifted back.
   double xm = 0;
   for (double xi : x) xm += xi;
   xm = x.empty() ? 0.0 : xm / static_cast<double>(x.size());
   std::vector<std::vector<double>> cols{std::vector<double>(x.size(), 1.0), std::vector<double>(x.size())};
   for (std::size_t i = 0; i < x.size(); ++i) cols[1][i] = x[i] - xm;
-  const auto f = solve("line fit", cols, y, yerr);
+  const auto f = solve(what, cols, y, yerr);
   LineFit r;
   r.slope = f.coef[1];
   r.slope_err = f.err[1];
@@ -214,15 +218,16 @@ LineFit fit_line(std::span<const double> x, std::span<const double> y, std::span
   return r;
 }
 
+}  // namespace
+
+LineFit fit_line(std::span<const double> x, std::span<const double> y, std::span<const double> yerr) {
+  return line_named("line fit", x, y, yerr);
+}
+
 ExponentialFit fit_exponential(std::span<const double> v, std::span<const double> y, std::span<const double> yerr) {
   std::vector<double> ly, lerr;
   to_log("exponential fit", y, yerr, ly, lerr);
-  LineFit l;
-  try {
-    l = fit_line(v, ly, lerr);
-  } catch (const Error& e) {
-    throw Error(std::string("exponential fit: ") + e.what());
-  }
+  const LineFit l = line_named("exponential fit", v, ly, lerr);
   ExponentialFit r;
   r.eps = l.slope;
   r.eps_err = l.slope_err;
@@ -254,14 +259,9 @@ PowerLawFit fit_power_law_exp(std::span<const double> v, std::span<const double>
     lv[i] = std::log(v[i]);
     yt[i] = ly[i] - eps * v[i];
   }
-  LineFit l, c;
-  try {
-    l = fit_line(lv, yt, lerr);
-    // Sensitivity to eps: the same regression applied to v itself.
-    c = fit_line(lv, v, lerr);
-  } catch (const Error& e) {
-    throw Error(std::string(what) + ": " + e.what());
-  }
+  const LineFit l = line_named(what, lv, yt, lerr);
+  // Sensitivity to eps: the same regression applied to v itself.
+  const LineFit c = line_named(what, lv, v, lerr);
   PowerLawFit r;
   r.eps = eps;
   r.exponent = l.slope;

@@ -1,0 +1,805 @@
+#include "report/tables.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "body/shapes.hpp"
+#include "core/error.hpp"
+
+namespace dragdem::report {
+namespace {
+
+// ---------------------------------------------------------------- small helpers
+
+std::vector<double> means(const std::vector<Value>& v) {
+  std::vector<double> m;
+  for (const auto& x : v) m.push_back(x.mean);
+  return m;
+}
+
+// Errors for a weighted fit, or empty (unweighted) when any is unknown.
+std::vector<double> errors_or_empty(const std::vector<Value>& v) {
+  std::vector<double> e;
+  for (const auto& x : v) {
+    if (!x.has_err()) return {};
+    e.push_back(x.err);
+  }
+  return e;
+}
+
+Value ratio(const Value& a, const Value& b) {
+  Value r;
+  if (!a.ok() || !b.ok() || b.mean == 0) return r;
+  r.mean = a.mean / b.mean;
+  const double ra = a.has_err() ? a.err / a.mean : 0.0, rb = b.has_err() ? b.err / b.mean : 0.0;
+  r.err = (a.has_err() || b.has_err()) ? std::fabs(r.mean) * std::hypot(ra, rb) : kNaN;
+  return r;
+}
+
+double err0(const Value& v) { return v.has_err() ? v.err : 0.0; }
+
+std::string vlabel(double v) { return num(v, 4); }
+
+// ---------------------------------------------------------------- relations
+
+Relation greater(std::string label, const Value& a, const Value& b, double sigma) {
+  Relation r;
+  r.label = std::move(label);
+  r.op = '>';
+  r.a = a;
+  r.b = b;
+  const double d = a.mean - b.mean, s = std::hypot(err0(a), err0(b));
+  r.z = s > 0 ? d / s : (d > 0 ? INFINITY : (d < 0 ? -INFINITY : 0.0));
+  if (r.z > sigma)
+    r.status = "yes";
+  else if (r.z > 0)
+    r.status = "weak";
+  else if (r.z >= -sigma)
+    r.status = "against";
+  else
+    r.status = "no";
+  return r;
+}
+
+Relation approx(std::string label, const Value& a, const Value& b, double tol, double sigma) {
+  Relation r;
+  r.label = std::move(label);
+  r.op = '~';
+  r.a = a;
+  r.b = b;
+  const double d = a.mean - b.mean, s = std::hypot(err0(a), err0(b));
+  r.z = s > 0 ? d / s : (d != 0 ? (d > 0 ? INFINITY : -INFINITY) : 0.0);
+  const double m = std::max(std::fabs(a.mean), std::fabs(b.mean));
+  r.rel = m > 0 ? std::fabs(d) / m : 0.0;
+  r.status = (r.rel <= tol || std::fabs(r.z) <= sigma) ? "yes" : "no";
+  return r;
+}
+
+Relation test(std::string label, bool ok, std::string text) {
+  Relation r;
+  r.label = std::move(label);
+  r.op = 'b';
+  r.status = ok ? "yes" : "no";
+  r.text = std::move(text);
+  return r;
+}
+
+std::string verdict_of(const std::vector<Relation>& rels) {
+  if (rels.empty()) return "no data";
+  bool all_yes = true, any_no = false;
+  for (const auto& r : rels) {
+    all_yes = all_yes && r.status == "yes";
+    any_no = any_no || r.status == "no";
+  }
+  return all_yes ? "holds" : (any_no ? "fails" : "consistent");
+}
+
+using ShapeValues = std::map<std::string, Value>;
+
+struct Group {
+  std::vector<std::string> members;
+  bool approx = true;  // "a ~ b ~ c" (members compared); false: "{a,b,c}" (not compared)
+};
+
+std::vector<Group> parse_chain(const std::string& spec) {
+  std::vector<Group> gs;
+  std::stringstream ss(spec);
+  std::string part;
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= spec.size(); ++i)
+    if (i == spec.size() || spec[i] == '>') {
+      parts.push_back(spec.substr(start, i - start));
+      start = i + 1;
+    }
+  for (auto p : parts) {
+    Group g;
+    std::string t;
+    for (char ch : p)
+      if (ch != ' ') t += ch;
+    if (!t.empty() && t.front() == '{') {
+      g.approx = false;
+      t = t.substr(1, t.size() - 2);
+      std::size_t s0 = 0;
+      for (std::size_t i = 0; i <= t.size(); ++i)
+        if (i == t.size() || t[i] == ',') {
+          g.members.push_back(t.substr(s0, i - s0));
+          s0 = i + 1;
+        }
+    } else {
+      std::size_t s0 = 0;
+      for (std::size_t i = 0; i <= t.size(); ++i)
+        if (i == t.size() || t[i] == '~') {
+          g.members.push_back(t.substr(s0, i - s0));
+          s0 = i + 1;
+        }
+    }
+    gs.push_back(g);
+  }
+  return gs;
+}
+
+// The relations a chain states: within an approx group every pair '~';
+// between consecutive groups every pair '>'. Shapes without a value are
+// dropped (listed in `missing`).
+std::vector<Relation> check_chain(const std::string& spec, const ShapeValues& vals, double tol, double sigma,
+                                  std::string& missing, const std::string& prefix = "") {
+  auto gs = parse_chain(spec);
+  std::set<std::string> miss;
+  for (auto& g : gs) {
+    std::vector<std::string> keep;
+    for (const auto& m : g.members)
+      if (vals.count(m) && vals.at(m).ok())
+        keep.push_back(m);
+      else
+        miss.insert(m);
+    g.members = keep;
+  }
+  gs.erase(std::remove_if(gs.begin(), gs.end(), [](const Group& g) { return g.members.empty(); }), gs.end());
+  std::vector<Relation> rels;
+  for (std::size_t k = 0; k < gs.size(); ++k) {
+    if (gs[k].approx)
+      for (std::size_t i = 0; i < gs[k].members.size(); ++i)
+        for (std::size_t j = i + 1; j < gs[k].members.size(); ++j) {
+          const auto &a = gs[k].members[i], &b = gs[k].members[j];
+          rels.push_back(approx(prefix + a + " ≈ " + b, vals.at(a), vals.at(b), tol, sigma));
+        }
+    if (k + 1 < gs.size())
+      for (const auto& a : gs[k].members)
+        for (const auto& b : gs[k + 1].members)
+          rels.push_back(greater(prefix + a + " > " + b, vals.at(a), vals.at(b), sigma));
+  }
+  missing.clear();
+  for (const auto& m : miss) missing += (missing.empty() ? "" : ", ") + m;
+  return rels;
+}
+
+std::string values_text(const std::string& spec, const ShapeValues& vals,
+                        const std::map<std::string, std::string>& extra = {}) {
+  std::vector<std::string> out;
+  for (const auto& g : parse_chain(spec))
+    for (const auto& m : g.members)
+      if (vals.count(m) && vals.at(m).ok())
+        out.push_back(m + " " + pm(vals.at(m)) + (extra.count(m) ? " " + extra.at(m) : ""));
+  return fmt::format("{}", fmt::join(out, "; "));
+}
+
+std::string fmt_mu(double mu) { return num(mu, 3); }
+
+// ---------------------------------------------------------------- Table 1 and 2
+
+FitRow fit_group(const std::vector<const Point*>& all, const Settings& s) {
+  FitRow r;
+  r.shape = all.front()->shape;
+  r.mu = all.front()->mu;
+  r.depth = all.front()->depth;
+  std::vector<const Point*> pts;
+  for (const Point* p : all)
+    if (p->steady)
+      pts.push_back(p);
+    else
+      ++r.excluded;
+  r.points = static_cast<int>(pts.size());
+  try {
+    const auto sh = body::default_shape(r.shape);
+    r.l_cs = body::cross_section(sh);
+    r.perimeter = body::perimeter(sh);
+    r.lcs_over_S = r.l_cs / r.perimeter;
+  } catch (const std::exception&) {
+  }
+  if (pts.empty()) {
+    r.eps_note = r.z1_note = r.z2_note = "no steady points";
+    return r;
+  }
+  const Point* lowest = pts.front();
+  r.v_min = lowest->velocity;
+  r.F_Y = lowest->F_D;
+  r.N_vmin = lowest->N;
+
+  // Constant-drag regime.
+  r.v_const = r.v_min;
+  for (std::size_t k = 1; k < pts.size(); ++k) {
+    const double d = std::fabs(pts[k]->F_D.mean - r.F_Y.mean);
+    const double lim = std::max(s.const_drag_tol * std::fabs(r.F_Y.mean), s.sigma * std::hypot(err0(pts[k]->F_D), err0(r.F_Y)));
+    if (d <= lim) {
+      r.v_const = pts[k]->velocity;
+    } else {
+      r.v_break = pts[k]->velocity;
+      break;
+    }
+  }
+
+  // eps from the contacts.
+  {
+    std::vector<double> v;
+    std::vector<Value> n;
+    for (const Point* p : pts)
+      if (in_range(p->velocity, s.eps) && p->N.mean > 0) {
+        v.push_back(p->velocity);
+        n.push_back(p->N);
+      }
+    try {
+      r.eps = analysis::fit_exponential(v, means(n), errors_or_empty(n));
+      r.eps_ok = true;
+    } catch (const Error& e) {
+      r.eps_note = fmt::format("{} point(s) in [{}, {}]: {}", v.size(), s.eps[0], s.eps[1], e.what());
+    }
+  }
+
+  // Kinetic drag in regimes II and III.
+  auto kinetic = [&](const Range& range, std::vector<double>& v, std::vector<Value>& fk, int& dropped) {
+    dropped = 0;
+    for (const Point* p : pts) {
+      if (p == lowest || !in_range(p->velocity, range)) continue;
+      Value k{p->F_D.mean - r.F_Y.mean, (p->F_D.has_err() && r.F_Y.has_err()) ? std::hypot(p->F_D.err, r.F_Y.err) : kNaN};
+      if (!(k.mean > 0)) {
+        ++dropped;
+        continue;
+      }
+      v.push_back(p->velocity);
+      fk.push_back(k);
+    }
+  };
+  {
+    std::vector<double> v;
+    std::vector<Value> fk;
+    int dropped = 0;
+    kinetic(s.regime2, v, fk, dropped);
+    if (!r.eps_ok) {
+      r.z1_note = "needs eps (contact fit failed)";
+    } else {
+      try {
+        r.z1 = analysis::fit_power_law_exp(v, means(fk), r.eps.eps, errors_or_empty(fk), r.eps.eps_err);
+        r.z1_ok = true;
+      } catch (const Error& e) {
+        r.z1_note = fmt::format("{} point(s) in [{}, {}]: {}", v.size(), s.regime2[0], s.regime2[1], e.what());
+      }
+    }
+    if (dropped) r.z1_note += fmt::format("{}{} point(s) with F_K <= 0 left out", r.z1_note.empty() ? "" : "; ", dropped);
+  }
+  {
+    std::vector<double> v;
+    std::vector<Value> fk;
+    int dropped = 0;
+    kinetic(s.regime3, v, fk, dropped);
+    try {
+      r.z2 = analysis::fit_power_law(v, means(fk), errors_or_empty(fk));
+      r.z2_ok = true;
+      if (std::isfinite(r.lcs_over_S))
+        r.beta = {r.z2.prefactor / r.lcs_over_S, r.z2.prefactor_err / r.lcs_over_S};
+    } catch (const Error& e) {
+      r.z2_note = fmt::format("{} point(s) in [{}, {}]: {}", v.size(), s.regime3[0], s.regime3[1], e.what());
+    }
+    if (dropped) r.z2_note += fmt::format("{}{} point(s) with F_K <= 0 left out", r.z2_note.empty() ? "" : "; ", dropped);
+  }
+
+  // Table 2: N_inf, phi.
+  {
+    std::vector<Value> n;
+    for (const Point* p : pts)
+      if (in_range(p->velocity, s.nsat)) n.push_back(p->N);
+    r.n_sat = static_cast<int>(n.size());
+    if (!n.empty()) {
+      const auto m = analysis::weighted_mean(means(n), errors_or_empty(n));
+      r.N_inf = {m.mean, m.err};
+      if (r.eps_ok) r.phi = ratio(r.N_inf, Value{r.eps.n0, r.eps.n0_err});
+      r.phi_vmin = ratio(r.N_inf, r.N_vmin);
+    }
+  }
+  return r;
+}
+
+// ---------------------------------------------------------------- orderings
+
+struct Index {
+  // steady velocity points at the main depth: [mu][v][shape]
+  std::map<double, std::map<double, ShapeValues>> drag, lift;
+  // steady depth points: [(mu, v)][h nominal][shape] (value and achieved h)
+  std::map<std::pair<double, double>, std::map<double, ShapeValues>> ddrag, dlift;
+};
+
+Index build_index(const Campaign& c) {
+  Index ix;
+  for (const auto& p : c.velocity) {
+    if (!p.steady || p.depth != c.main_depth) continue;
+    ix.drag[p.mu][p.velocity][p.shape] = p.F_D;
+    ix.lift[p.mu][p.velocity][p.shape] = p.F_L;
+  }
+  for (const auto& p : c.depth) {
+    if (!p.steady) continue;
+    ix.ddrag[{p.mu, p.velocity}][p.depth][p.shape] = p.F_D;
+    ix.dlift[{p.mu, p.velocity}][p.depth][p.shape] = p.F_L;
+  }
+  return ix;
+}
+
+const std::vector<std::string> kAllShapes{"S1", "S2", "S3", "S4", "S5", "S6", "S7"};
+
+void add_chain_check(std::vector<Check>& out, const std::string& id, const std::string& statement,
+                     const std::string& condition, const std::string& spec, const ShapeValues& vals, double tol,
+                     double sigma, double mu, double v, double h,
+                     const std::map<std::string, std::string>& extra = {}) {
+  Check ch;
+  ch.id = id;
+  ch.statement = statement;
+  ch.condition = condition;
+  ch.mu = mu;
+  ch.velocity = v;
+  ch.depth = h;
+  std::string missing;
+  ch.relations = check_chain(spec, vals, tol, sigma, missing);
+  ch.values = values_text(spec, vals, extra);
+  if (!missing.empty()) ch.note = "no data for " + missing;
+  ch.verdict = verdict_of(ch.relations);
+  out.push_back(std::move(ch));
+}
+
+void velocity_checks(const Campaign& c, const std::vector<FitRow>& fits, std::vector<Check>& out) {
+  const Settings& s = c.settings;
+  const Index ix = build_index(c);
+  const double sg = s.sigma;
+
+  // Drag at high and low velocities.
+  const std::string high = "S1 ~ S2 ~ S6 > S5 > S3 ~ S7 > S4", low = "S2 > S1 > S6 ~ S5 ~ S3 ~ S7 ~ S4";
+  for (const auto& [mu, byv] : ix.drag)
+    for (const auto& [v, vals] : byv) {
+      const auto cond = fmt::format("mu = {}, v = {}", fmt_mu(mu), vlabel(v));
+      if (v > s.drag_high_above + 1e-9)
+        add_chain_check(out, "drag_high",
+                        fmt::format("F_D at v > {}: S1 ≈ S2 ≈ S6 > S5 > S3 ≈ S7 > S4 (every such v, every mu)",
+                                    num(s.drag_high_above)),
+                        cond, high, vals, s.approx_tol, sg, mu, v, c.main_depth);
+      if (v < s.drag_low_below - 1e-9)
+        add_chain_check(out, "drag_low",
+                        fmt::format("F_D at v < {}: S2 > S1 > S6 ≈ S5 ≈ S3 ≈ S7 ≈ S4 (every such v, every mu)",
+                                    num(s.drag_low_below)),
+                        cond, low, vals, s.approx_tol, sg, mu, v, c.main_depth);
+    }
+
+  // Yield drag.
+  std::map<double, ShapeValues> fy;
+  std::map<double, std::map<std::string, const FitRow*>> fit_of;
+  for (const auto& f : fits)
+    if (f.depth == c.main_depth) {
+      if (f.F_Y.ok()) fy[f.mu][f.shape] = f.F_Y;
+      fit_of[f.mu][f.shape] = &f;
+    }
+  for (const auto& [mu, vals] : fy)
+    add_chain_check(out, "yield_drag",
+                    fmt::format("yield drag F_Y (drag at the lowest velocity): highest for S2, then S1; the others "
+                                "within {} % of each other (every mu)",
+                                num(100 * s.approx_tol, 3)),
+                    fmt::format("mu = {}", fmt_mu(mu)), "S2 > S1 > S3 ~ S4 ~ S5 ~ S6 ~ S7", vals, s.approx_tol, sg, mu,
+                    kNaN, c.main_depth);
+
+  // Constant-drag regime.
+  for (const auto& [mu, rows] : fit_of) {
+    Check ch;
+    ch.id = "constant_drag";
+    ch.mu = mu;
+    ch.depth = c.main_depth;
+    ch.condition = fmt::format("mu = {}", fmt_mu(mu));
+    std::vector<std::string> vals;
+    ch.statement = fmt::format("without friction the drag rises from the lowest velocity on; with friction a "
+                               "constant-drag regime at low v, ending near v = {}-{} (Froude estimates for S3), for "
+                               "almost the same range for every shape",
+                               num(s.fr_constant_end[0]), num(s.fr_constant_end[1]));
+    if (mu > 0) {
+      for (const auto& [shape, f] : rows) {
+        if (!std::isfinite(f->v_min)) continue;
+        const bool exists = f->v_const > f->v_min;
+        const bool ends = exists && f->v_const <= s.fr_constant_end[1] + 1e-9 &&
+                          (!std::isfinite(f->v_break) || f->v_break >= s.fr_constant_end[0] - 1e-9);
+        const std::string where = std::isfinite(f->v_break)
+                                      ? fmt::format("constant up to v = {}, not at v = {}", vlabel(f->v_const), vlabel(f->v_break))
+                                      : fmt::format("constant up to the highest v = {}", vlabel(f->v_const));
+        ch.relations.push_back(test(shape + ": ends in range", ends, where));
+        vals.push_back(shape + ": " + where);
+      }
+    } else {
+      for (const auto& [shape, f] : rows) {
+        if (!std::isfinite(f->v_min)) continue;
+        const bool none = !(f->v_const > f->v_min);
+        const std::string where = none ? fmt::format("rises already at v = {}", vlabel(f->v_break))
+                                       : fmt::format("constant up to v = {}", vlabel(f->v_const));
+        ch.relations.push_back(test(shape + ": no constant regime", none, where));
+        vals.push_back(shape + ": " + where);
+      }
+    }
+    ch.values = fmt::format("{}", fmt::join(vals, "; "));
+    ch.note = fmt::format("constant: |F_D - F_Y| <= max({} F_Y, {} sigma)", num(s.const_drag_tol), num(sg));
+    ch.verdict = verdict_of(ch.relations);
+    out.push_back(std::move(ch));
+  }
+
+  // Lift in the intermediate regime: per shape the maximum and the mean over lift_mid.
+  for (const auto& [mu, byv] : ix.lift) {
+    ShapeValues maxv, meanv;
+    std::map<std::string, std::string> at;
+    for (const auto& shape : kAllShapes) {
+      Value best;
+      double vbest = kNaN, sum = 0, se2 = 0;
+      int n = 0;
+      bool errs = true;
+      for (const auto& [v, vals] : byv) {
+        if (!in_range(v, s.lift_mid) || !vals.count(shape)) continue;
+        const Value& x = vals.at(shape);
+        if (!best.ok() || x.mean > best.mean) {
+          best = x;
+          vbest = v;
+        }
+        sum += x.mean;
+        if (x.has_err())
+          se2 += x.err * x.err;
+        else
+          errs = false;
+        ++n;
+      }
+      if (n == 0) continue;
+      maxv[shape] = best;
+      at[shape] = fmt::format("(v = {})", vlabel(vbest));
+      meanv[shape] = {sum / n, errs ? std::sqrt(se2) / n : kNaN};
+    }
+    const auto cond = fmt::format("mu = {}, max over {} <= v <= {}", fmt_mu(mu), num(s.lift_mid[0]), num(s.lift_mid[1]));
+    if (mu == 0)
+      add_chain_check(out, "lift_mid_order",
+                      "mu = 0: the maximum F_L in the intermediate regime is ordered S2 > S1 > S4 > S7 > S3 > S5 > S6",
+                      cond, "S2 > S1 > S4 > S7 > S3 > S5 > S6", maxv, s.approx_tol, sg, mu, kNaN, c.main_depth, at);
+    else
+      add_chain_check(out, "lift_mid_group",
+                      "mu > 0: the lift on S1, S2 and S4 is higher than on the other shapes in the intermediate regime "
+                      "(compared: mean F_L over the regime)",
+                      fmt::format("mu = {}, mean over {} <= v <= {}", fmt_mu(mu), num(s.lift_mid[0]), num(s.lift_mid[1])),
+                      "{S1,S2,S4} > {S3,S5,S6,S7}", meanv, s.approx_tol, sg, mu, kNaN, c.main_depth);
+    add_chain_check(out, "lift_s2_max",
+                    "the maximum F_L (intermediate regime) is highest for S2, with and without friction", cond,
+                    "{S2} > {S1,S3,S4,S5,S6,S7}", maxv, s.approx_tol, sg, mu, kNaN, c.main_depth, at);
+  }
+
+  // S7 versus S6, S6 negative at low v, S2 peak near v = 12, flat lift at mu = 0.
+  for (const auto& [mu, byv] : ix.lift) {
+    {
+      Check ch;
+      ch.id = "lift_s7_s6";
+      ch.statement = "S7 has a higher F_L than S6 (every mu; checked at every velocity)";
+      ch.condition = fmt::format("mu = {}", fmt_mu(mu));
+      ch.mu = mu;
+      ch.depth = c.main_depth;
+      std::vector<std::string> vals;
+      for (const auto& [v, vals_v] : byv)
+        if (vals_v.count("S6") && vals_v.count("S7")) {
+          ch.relations.push_back(greater(fmt::format("v={}: S7 > S6", vlabel(v)), vals_v.at("S7"), vals_v.at("S6"), sg));
+          vals.push_back(fmt::format("v={}: {} vs {}", vlabel(v), pm(vals_v.at("S7")), pm(vals_v.at("S6"))));
+        }
+      ch.values = fmt::format("{}", fmt::join(vals, "; "));
+      ch.verdict = verdict_of(ch.relations);
+      out.push_back(std::move(ch));
+    }
+    {
+      Check ch;
+      ch.id = "lift_s6_negative";
+      ch.statement = fmt::format("F_L on S6 is negative at low velocities ({} <= v <= {}), every mu", num(s.lift_low[0]),
+                                 num(s.lift_low[1]));
+      ch.condition = fmt::format("mu = {}", fmt_mu(mu));
+      ch.mu = mu;
+      ch.depth = c.main_depth;
+      std::vector<std::string> vals;
+      for (const auto& [v, vals_v] : byv)
+        if (in_range(v, s.lift_low) && vals_v.count("S6")) {
+          ch.relations.push_back(greater(fmt::format("v={}: 0 > F_L(S6)", vlabel(v)), Value{0.0, 0.0}, vals_v.at("S6"), sg));
+          vals.push_back(fmt::format("v={}: {}", vlabel(v), pm(vals_v.at("S6"))));
+        }
+      ch.values = fmt::format("{}", fmt::join(vals, "; "));
+      ch.verdict = verdict_of(ch.relations);
+      out.push_back(std::move(ch));
+    }
+    {
+      Check ch;
+      ch.id = "lift_s2_peak";
+      ch.statement = fmt::format("the lift on S2 is maximal near v = 12 (in [{}, {}]) and drops sharply after, every mu",
+                                 num(s.s2_lift_peak[0]), num(s.s2_lift_peak[1]));
+      ch.condition = fmt::format("mu = {}", fmt_mu(mu));
+      ch.mu = mu;
+      ch.depth = c.main_depth;
+      std::vector<std::pair<double, Value>> s2;
+      for (const auto& [v, vals_v] : byv)
+        if (vals_v.count("S2")) s2.push_back({v, vals_v.at("S2")});
+      if (!s2.empty()) {
+        std::size_t k = 0;
+        for (std::size_t i = 1; i < s2.size(); ++i)
+          if (s2[i].second.mean > s2[k].second.mean) k = i;
+        const double vp = s2[k].first;
+        std::vector<std::string> near;
+        for (const auto& [v, x] : s2)
+          if (s2[k].second.mean - x.mean <= sg * std::hypot(err0(x), err0(s2[k].second))) near.push_back(vlabel(v));
+        ch.relations.push_back(test(fmt::format("peak at v = {} in [{}, {}]", vlabel(vp), num(s.s2_lift_peak[0]),
+                                                num(s.s2_lift_peak[1])),
+                                    in_range(vp, s.s2_lift_peak),
+                                    fmt::format("within {} sigma of the maximum: v = {}", num(sg), fmt::join(near, ", "))));
+        if (k + 1 < s2.size())
+          ch.relations.push_back(greater(fmt::format("drop: F_L(v={}) > F_L(v={})", vlabel(vp), vlabel(s2[k + 1].first)),
+                                         s2[k].second, s2[k + 1].second, sg));
+        else
+          ch.relations.push_back(test("drop after the peak", false, "the peak is at the highest velocity"));
+        ch.values = fmt::format("max F_L(S2) = {} at v = {}{}", pm(s2[k].second), vlabel(vp),
+                                k + 1 < s2.size() ? fmt::format("; F_L(v={}) = {}", vlabel(s2[k + 1].first), pm(s2[k + 1].second)) : "");
+      }
+      ch.verdict = verdict_of(ch.relations);
+      out.push_back(std::move(ch));
+    }
+    if (mu == 0) {
+      Check ch;
+      ch.id = "lift_flat_mu0";
+      ch.statement = fmt::format("mu = 0: F_L does not depend on v for {} <= v <= {}, every shape (slope of a line "
+                                 "fit consistent with 0)",
+                                 num(s.lift_flat_mu0[0]), num(s.lift_flat_mu0[1]));
+      ch.condition = "mu = 0";
+      ch.mu = mu;
+      ch.depth = c.main_depth;
+      std::vector<std::string> vals;
+      for (const auto& shape : kAllShapes) {
+        std::vector<double> v;
+        std::vector<Value> l;
+        for (const auto& [vv, vals_v] : byv)
+          if (in_range(vv, s.lift_flat_mu0) && vals_v.count(shape)) {
+            v.push_back(vv);
+            l.push_back(vals_v.at(shape));
+          }
+        if (v.size() < 3) continue;
+        try {
+          const auto f = analysis::fit_line(v, means(l), errors_or_empty(l));
+          const Value slope{f.slope, f.slope_err};
+          ch.relations.push_back(approx(shape + ": dF_L/dv ≈ 0", slope, Value{0.0, 0.0}, 0.0, sg));
+          vals.push_back(fmt::format("{} slope {}", shape, pm(slope)));
+        } catch (const Error&) {
+        }
+      }
+      ch.values = fmt::format("{}", fmt::join(vals, "; "));
+      ch.verdict = verdict_of(ch.relations);
+      out.push_back(std::move(ch));
+    }
+  }
+}
+
+void depth_checks(const Campaign& c, const std::vector<DepthRow>& rows, std::vector<Check>& out) {
+  const Settings& s = c.settings;
+  const Index ix = build_index(c);
+  const double sg = s.sigma;
+  for (const auto& [key, byh] : ix.ddrag) {
+    const auto [mu, v] = key;
+    const auto base = fmt::format("mu = {}, v = {}", fmt_mu(mu), vlabel(v));
+    for (const auto& [h, vals] : byh)
+      add_chain_check(out, "depth_drag_order",
+                      fmt::format("F_D at every depth (paper: mu = 0.1, v = 1 and 5): S2 > S1 > S4 ≈ S7 ≈ S3 ≈ S5 ≈ S6, "
+                                  "the others within {} %",
+                                  num(100 * s.depth_approx_tol, 3)),
+                      fmt::format("{}, h = {}", base, vlabel(h)), "S2 > S1 > S4 ~ S7 ~ S3 ~ S5 ~ S6", vals,
+                      s.depth_approx_tol, sg, mu, v, h);
+    {
+      Check ch;
+      ch.id = "depth_spread";
+      ch.statement = fmt::format("highest and lowest F_D at one depth differ by no more than {} % (of the lowest)",
+                                 num(100 * s.depth_spread_max, 3));
+      ch.condition = base;
+      ch.mu = mu;
+      ch.velocity = v;
+      std::vector<std::string> vals;
+      for (const auto& [h, sv] : byh) {
+        std::string lo_s, hi_s;
+        double lo = INFINITY, hi = -INFINITY;
+        for (const auto& [shape, x] : sv) {
+          if (x.mean < lo) {
+            lo = x.mean;
+            lo_s = shape;
+          }
+          if (x.mean > hi) {
+            hi = x.mean;
+            hi_s = shape;
+          }
+        }
+        if (sv.size() < 2 || !(lo > 0)) continue;
+        const double spread = (hi - lo) / lo;
+        ch.relations.push_back(test(fmt::format("h={}: spread {} %", vlabel(h), num(100 * spread, 3)),
+                                    spread <= s.depth_spread_max, fmt::format("{} highest, {} lowest", hi_s, lo_s)));
+        vals.push_back(fmt::format("h={}: {} % ({} / {})", vlabel(h), num(100 * spread, 3), hi_s, lo_s));
+      }
+      ch.values = fmt::format("{}", fmt::join(vals, "; "));
+      ch.verdict = verdict_of(ch.relations);
+      out.push_back(std::move(ch));
+    }
+    {
+      Check ch;
+      ch.id = "depth_lift_extremes";
+      ch.statement = "S7 has the highest and S6 the lowest F_L at (almost) every depth";
+      ch.condition = base;
+      ch.mu = mu;
+      ch.velocity = v;
+      const auto& lifts = ix.dlift.at(key);
+      int top = 0, bottom = 0, n = 0;
+      for (const auto& [h, sv] : lifts) {
+        if (!sv.count("S6") || !sv.count("S7")) continue;
+        ++n;
+        bool is_top = true, is_bottom = true;
+        for (const auto& [shape, x] : sv) {
+          if (shape != "S7") {
+            ch.relations.push_back(greater(fmt::format("h={}: S7 > {}", vlabel(h), shape), sv.at("S7"), x, sg));
+            is_top = is_top && sv.at("S7").mean > x.mean;
+          }
+          if (shape != "S6") {
+            ch.relations.push_back(greater(fmt::format("h={}: {} > S6", vlabel(h), shape), x, sv.at("S6"), sg));
+            is_bottom = is_bottom && x.mean > sv.at("S6").mean;
+          }
+        }
+        top += is_top;
+        bottom += is_bottom;
+      }
+      ch.values = fmt::format("S7 highest at {} of {} depths, S6 lowest at {} of {}", top, n, bottom, n);
+      ch.verdict = verdict_of(ch.relations);
+      out.push_back(std::move(ch));
+    }
+  }
+  // Linearity and the lift slope of S6, from the depth fits.
+  std::map<std::pair<double, double>, std::vector<const DepthRow*>> by;
+  for (const auto& r : rows) by[{r.mu, r.velocity}].push_back(&r);
+  for (const auto& [key, rs] : by) {
+    const auto [mu, v] = key;
+    Check ch;
+    ch.id = "depth_linear";
+    ch.statement = fmt::format("F_D increases linearly with h for every shape (b > 0 and R^2 >= {})", num(s.linear_r2_min));
+    ch.condition = fmt::format("mu = {}, v = {}", fmt_mu(mu), vlabel(v));
+    ch.mu = mu;
+    ch.velocity = v;
+    std::vector<std::string> vals;
+    for (const DepthRow* r : rs) {
+      if (!r->drag_ok) continue;
+      ch.relations.push_back(greater(r->shape + ": b > 0", Value{r->drag.slope, r->drag.slope_err}, Value{0.0, 0.0}, sg));
+      ch.relations.push_back(test(fmt::format("{}: R^2 = {} >= {}", r->shape, num(r->drag.r2, 4), num(s.linear_r2_min)),
+                                  r->drag.r2 >= s.linear_r2_min, ""));
+      vals.push_back(fmt::format("{} b = {}, R^2 = {}", r->shape, pm(r->drag.slope, r->drag.slope_err), num(r->drag.r2, 4)));
+    }
+    ch.values = fmt::format("{}", fmt::join(vals, "; "));
+    ch.verdict = verdict_of(ch.relations);
+    const std::string condition = ch.condition;
+    out.push_back(std::move(ch));
+
+    for (const DepthRow* r : rs) {
+      if (r->shape != "S6" || !r->lift_ok) continue;
+      Check l;
+      l.id = "depth_lift_s6";
+      l.condition = condition;
+      l.mu = mu;
+      l.velocity = v;
+      const Value slope{r->lift.slope, r->lift.slope_err};
+      l.values = fmt::format("dF_L/dh (S6) = {}", pm(slope));
+      l.statement = "the lift on S6 varies little with depth at v = 1 and decreases with depth at v = 5";
+      if (std::fabs(v - 5.0) < 1e-9) {
+        l.relations.push_back(greater("0 > dF_L/dh", Value{0.0, 0.0}, slope, sg));
+      } else if (std::fabs(v - 1.0) < 1e-9) {
+        l.relations.push_back(approx("dF_L/dh ≈ 0", slope, Value{0.0, 0.0}, 0.0, sg));
+      } else {
+        continue;
+      }
+      l.verdict = verdict_of(l.relations);
+      out.push_back(std::move(l));
+    }
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- formatting
+
+std::string num(double x, int digits) {
+  if (!std::isfinite(x)) return std::isnan(x) ? "n/a" : (x > 0 ? "inf" : "-inf");
+  return fmt::format("{:.{}g}", x, digits);
+}
+
+std::string pm(double mean, double err) {
+  if (!std::isfinite(mean)) return "n/a";
+  if (!(std::isfinite(err) && err > 0)) return num(mean, 4);
+  const int e = static_cast<int>(std::floor(std::log10(err)));
+  const int dec = std::clamp(1 - e, 0, 10);
+  if (std::fabs(mean) >= 1e6 || (std::fabs(mean) < 1e-4 && mean != 0))
+    return fmt::format("{:.3e} ± {:.2g}", mean, err);
+  return fmt::format("{:.{}f} ± {:.{}f}", mean, dec, err, dec);
+}
+
+std::string pm(const Value& v) { return pm(v.mean, v.err); }
+
+const std::vector<PaperTable1>& paper_table1() {
+  static const std::vector<PaperTable1> t{
+      {"S1", 0.0, 0.133, 1.064, 0.981, 1.970, 0.983}, {"S1", 0.1, 0.120, 1.319, 0.993, 2.168, 0.973},
+      {"S1", 0.5, 0.099, 1.296, 0.999, 2.411, 0.976}, {"S2", 0.0, 0.115, 1.106, 0.984, 2.244, 0.974},
+      {"S2", 0.1, 0.119, 1.403, 0.997, 2.591, 0.991}, {"S2", 0.5, 0.100, 1.440, 0.961, 2.420, 0.986},
+      {"S3", 0.0, 0.126, 1.130, 0.986, 1.752, 0.922}, {"S3", 0.1, 0.123, 1.290, 0.997, 1.938, 0.942},
+      {"S3", 0.5, 0.099, 1.186, 0.991, 2.094, 0.955}, {"S4", 0.0, 0.132, 1.126, 0.993, 2.143, 0.988},
+      {"S4", 0.1, 0.133, 1.301, 0.997, 2.300, 0.978}, {"S4", 0.5, 0.116, 1.363, 0.991, 2.188, 0.975},
+      {"S5", 0.0, 0.122, 1.063, 0.983, 1.422, 0.905}, {"S5", 0.1, 0.113, 1.25, 0.994, 1.746, 0.945},
+      {"S5", 0.5, 0.090, 1.191, 0.979, 2.022, 0.945}, {"S6", 0.0, 0.122, 1.106, 0.981, 1.296, 0.966},
+      {"S6", 0.1, 0.113, 1.327, 0.998, 1.601, 0.951}, {"S6", 0.5, 0.094, 1.296, 0.993, 2.08, 0.976},
+      {"S7", 0.0, 0.092, 1.001, 0.994, 1.579, 0.951}, {"S7", 0.1, 0.099, 1.292, 0.997, 1.807, 0.911},
+      {"S7", 0.5, 0.073, 1.225, 0.983, 2.147, 0.932}};
+  return t;
+}
+
+const std::vector<PaperTable2>& paper_table2() {
+  static const std::vector<PaperTable2> t{{"S1", 0.20, 0.25}, {"S2", 0.24, 0.20}, {"S3", 0.22, 0.32},
+                                          {"S4", 0.17, 0.21}, {"S5", 0.27, 0.37}, {"S6", 0.30, 0.33},
+                                          {"S7", 0.34, 0.33}};
+  return t;
+}
+
+Analysis analyze_campaign(const Campaign& c) {
+  Analysis a;
+  // Table 1 / 2 rows: one per (shape, mu, depth) of the velocity series.
+  std::map<std::tuple<std::string, double, double>, std::vector<const Point*>> groups;
+  for (const auto& p : c.velocity) groups[{p.shape, p.mu, p.depth}].push_back(&p);
+  for (auto& [k, pts] : groups) {
+    std::sort(pts.begin(), pts.end(), [](const Point* x, const Point* y) { return x->velocity < y->velocity; });
+    a.fits.push_back(fit_group(pts, c.settings));
+  }
+  // Depth fits: one per (shape, mu, velocity) of the depth series.
+  std::map<std::tuple<std::string, double, double>, std::vector<const Point*>> dgroups;
+  for (const auto& p : c.depth) dgroups[{p.shape, p.mu, p.velocity}].push_back(&p);
+  for (auto& [k, pts] : dgroups) {
+    DepthRow r;
+    r.shape = std::get<0>(k);
+    r.mu = std::get<1>(k);
+    r.velocity = std::get<2>(k);
+    std::vector<double> h;
+    std::vector<Value> d, l;
+    for (const Point* p : pts) {
+      if (!p->steady) {
+        ++r.excluded;
+        continue;
+      }
+      h.push_back(p->h);
+      d.push_back(p->F_D);
+      l.push_back(p->F_L);
+    }
+    r.points = static_cast<int>(h.size());
+    try {
+      r.drag = analysis::fit_depth(h, means(d), errors_or_empty(d));
+      r.drag_ok = true;
+      r.lift = analysis::fit_line(h, means(l), errors_or_empty(l));
+      r.lift_ok = true;
+    } catch (const Error& e) {
+      r.note = e.what();
+    }
+    a.depth.push_back(r);
+  }
+  velocity_checks(c, a.fits, a.checks);
+  depth_checks(c, a.depth, a.checks);
+  // Group the checks by id, in the order the ids first appear.
+  std::map<std::string, std::size_t> first;
+  for (std::size_t i = 0; i < a.checks.size(); ++i) first.emplace(a.checks[i].id, i);
+  std::stable_sort(a.checks.begin(), a.checks.end(),
+                   [&](const Check& x, const Check& y) { return first.at(x.id) < first.at(y.id); });
+  return a;
+}
+
+}  // namespace dragdem::report

@@ -1,0 +1,108 @@
+#pragma once
+// The paper's section 3 computed on a campaign: Table 1 (eps, zeta1, zeta2),
+// Table 2 (phi against l_cs/S), the yield drag and constant-drag regime, the
+// depth fits, and every ordering the paper states, checked on our data.
+// Internal to the report layer; docs/analysis.md describes the methods.
+#include <string>
+#include <vector>
+
+#include "analysis/fits.hpp"
+#include "report/campaign_data.hpp"
+
+namespace dragdem::report {
+
+// One (shape, mu, depth) of the velocity series.
+struct FitRow {
+  std::string shape;
+  double mu = 0, depth = 0;
+  int points = 0;    // steady points
+  int excluded = 0;  // points without a steady state
+  // Yield drag: F_D at the lowest velocity with a steady state.
+  double v_min = kNaN;
+  Value F_Y;
+  // Extent of the constant-drag regime: F_D within tolerance of F_Y for every
+  // v <= v_const; v_break the next velocity (NaN: constant to the end).
+  double v_const = kNaN, v_break = kNaN;
+  // N = N0 exp(eps v) over settings.eps.
+  bool eps_ok = false;
+  std::string eps_note;
+  analysis::ExponentialFit eps;
+  // Regime II, F_K = alpha exp(eps v) v^zeta1.
+  bool z1_ok = false;
+  std::string z1_note;
+  analysis::PowerLawFit z1;
+  // Regime III, F_K = beta v^zeta2 l_cs/S.
+  bool z2_ok = false;
+  std::string z2_note;
+  analysis::PowerLawFit z2;
+  Value beta;  // z2.prefactor / (l_cs/S)
+  // Table 2.
+  Value N_inf;     // mean N over settings.nsat
+  int n_sat = 0;
+  Value N_vmin;    // N at v_min
+  Value phi;       // N_inf / N0 (fit)
+  Value phi_vmin;  // N_inf / N(v_min)
+  double l_cs = kNaN, perimeter = kNaN, lcs_over_S = kNaN;
+};
+
+// F_D = a + b h (and F_L = c + d h) for one (shape, mu, velocity) of the depth series.
+struct DepthRow {
+  std::string shape;
+  double mu = 0, velocity = 0;
+  int points = 0, excluded = 0;
+  bool drag_ok = false, lift_ok = false;
+  std::string note;
+  analysis::LineFit drag, lift;
+};
+
+// One relation inside an ordering check.
+struct Relation {
+  std::string label;   // "S1 > S5", "v=12: S7 > S6", "peak at v = 12 in [10, 14]"
+  char op = '>';       // '>' greater, '~' approximately equal, 'b' yes/no test
+  Value a, b;          // the two sides ('>' and '~')
+  double z = kNaN;     // (a - b) / sqrt(ea^2 + eb^2)
+  double rel = kNaN;   // |a - b| / max(|a|, |b|) ('~')
+  std::string status;  // "yes", "weak" (right sign, |z| <= sigma), "against" (wrong sign,
+                       // |z| <= sigma), "no" (contradicted beyond sigma)
+  std::string text;    // extra words ('b' tests)
+};
+
+struct Check {
+  std::string id;         // drag_high, drag_low, yield_drag, ...
+  std::string statement;  // what the paper says
+  std::string condition;  // "mu = 0.1, v = 12"
+  double mu = kNaN, velocity = kNaN, depth = kNaN;
+  std::string values;     // the numbers compared, in the statement's order
+  std::vector<Relation> relations;
+  std::string verdict;    // "holds", "consistent" (within sigma), "fails", "no data"
+  std::string note;
+};
+
+struct Analysis {
+  std::vector<FitRow> fits;
+  std::vector<DepthRow> depth;
+  std::vector<Check> checks;
+  std::vector<std::string> warnings;
+};
+
+Analysis analyze_campaign(const Campaign& c);
+
+// The paper's printed values, for comparison.
+struct PaperTable1 {
+  const char* shape;
+  double mu, minus_eps, zeta1, r2_zeta1, zeta2, r2_zeta2;
+};
+const std::vector<PaperTable1>& paper_table1();
+struct PaperTable2 {
+  const char* shape;
+  double phi_sim, lcs_over_S;
+};
+const std::vector<PaperTable2>& paper_table2();
+
+// "12.34 ± 0.05": the error to two significant digits, the mean to match.
+std::string pm(const Value& v);
+std::string pm(double mean, double err);
+// A number to `digits` significant digits ("n/a" for NaN).
+std::string num(double x, int digits = 4);
+
+}  // namespace dragdem::report
