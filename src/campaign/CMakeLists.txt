@@ -1,1 +1,2 @@
-dragdem_layer(campaign SOURCES sweep.cpp DEPS dragdem_run dragdem_config dragdem_io dragdem_core)
+dragdem_layer(campaign SOURCES campaign.cpp database.cpp process.cpp sweep.cpp
+  DEPS dragdem_run dragdem_config dragdem_io dragdem_core SQLite::SQLite3)

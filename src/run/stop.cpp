@@ -8,7 +8,8 @@ namespace dragdem::run {
 namespace {
 std::atomic<int> g_signals{0};
 
-extern "C" void on_signal(int) {
+// static: C linkage is not needed for a handler, and would export the name.
+void on_stop_signal(int) {
   if (g_signals.fetch_add(1) >= 1) {
     // The second signal: the user wants out now.
     const char msg[] = "\ndragdem: second signal, exiting without a checkpoint\n";
@@ -22,7 +23,7 @@ extern "C" void on_signal(int) {
 
 void install_stop_handlers() {
   struct sigaction sa {};
-  sa.sa_handler = on_signal;
+  sa.sa_handler = on_stop_signal;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);

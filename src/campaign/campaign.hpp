@@ -1,0 +1,98 @@
+#pragma once
+// A campaign file (TOML) parsed, validated and expanded into its cases.
+//
+//   [campaign]  name, output, jobs, threads_per_case, replicas, retry_failed
+//   [base]      a run configuration applied to every case ([base.bed], or
+//               dotted keys bed.width = 24 under [base]: the same thing in TOML)
+//   [[grid]]    name, series (default: name), shapes, mu, velocities,
+//               depths, and an optional base (the grid's own overrides of [base])
+//   [analysis]  regime1, regime2, regime3, nsat: velocity bounds [lo, hi]
+//
+// Every key is checked (type, range, unknown keys with a did-you-mean), and
+// every case's configuration goes through config::parse_config, so a bad
+// campaign is refused before anything runs or is written. See
+// docs/campaigns.md.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "config/config.hpp"
+
+namespace dragdem::campaign {
+
+struct Grid {
+  std::string name;    // unique among the grids
+  std::string series;  // the series its cases belong to (default: name); grids may share one
+  std::vector<std::string> shapes;
+  std::vector<double> mu, velocities, depths;
+};
+
+// Velocity bounds for `dragdem analyze`, stored in the database's meta table.
+struct Analysis {
+  std::array<double, 2> regime1{0.1, 1.2};   // constant drag (regime I)
+  std::array<double, 2> regime2{1.5, 8.0};   // F_K = alpha exp(eps v) v^zeta1 (regime II)
+  std::array<double, 2> regime3{10.0, 20.0}; // F_K = beta v^zeta2 l_cs/S (regime III)
+  std::array<double, 2> nsat{10.0, 20.0};    // where N = N_inf (saturated contacts)
+};
+
+struct Case {
+  std::string series, shape;
+  double mu = 0, velocity = 0, depth = 0;
+  int replica = 0;
+  std::string dir;          // relative to the campaign output, e.g. cases/velocity/S1_mu0.1_v2_h5_r0
+  std::string spec;         // the explicitly given keys, one "section.key = value" a line, sorted:
+                            // what must not change between a sweep and its resume
+  config::Config config;    // the resolved configuration of this case
+  std::string config_toml;  // config::to_toml(config): the case.toml handed to `dragdem run`
+  std::string bed_key;      // run::bed_key(config)
+  std::string bed_file;     // the cached bed this case uses; "" when it has no cache (bed.cache = "" or bed.file set)
+  double cost = 0;          // estimated grain-steps of the drag (for scheduling and the ETA)
+};
+
+struct Campaign {
+  std::filesystem::path file;    // the campaign file as given
+  std::filesystem::path dir;     // its directory (absolute): relative paths are relative to it
+  std::string text;              // the file's text
+  std::string name;
+  std::filesystem::path output;  // absolute
+  std::filesystem::path beds;    // absolute bed cache of the cases ("" when caching is off)
+  bool own_beds = true;          // beds is the campaign's own <output>/beds (not set in [base])
+  int jobs = 0;                  // 0: the number of cores / threads_per_case
+  int threads_per_case = 1;
+  int replicas = 1;
+  bool retry_failed = true;      // on a new start, failed cases are run again
+  std::vector<Grid> grids;
+  Analysis analysis;
+  std::vector<Case> cases;
+
+  std::filesystem::path database() const { return output / "campaign.sqlite"; }
+};
+
+// Parses and validates a campaign; throws dragdem::Error naming the file and
+// the key. `file` locates relative paths and names the source in messages.
+Campaign parse_campaign(const std::string& text, const std::filesystem::path& file);
+Campaign load_campaign(const std::filesystem::path& file);
+
+// The [analysis] section as JSON (every bound filled in), as stored in meta.
+std::string analysis_json(const Analysis& a);
+
+// A short name of a case for messages: "velocity S1 mu=0.1 v=2 h=5 r0".
+std::string case_label(const Case& c);
+
+// The keys whose "section.key = value" lines differ between two specs, for
+// the message that refuses an incompatible resume.
+std::string spec_difference(const std::string& stored, const std::string& current);
+
+// Replicas of one case combined: the mean of the replica means, and its
+// error: the larger of the propagated block-averaging errors,
+// sqrt(sum err_i^2) / n, and the scatter between replicas, s / sqrt(n)
+// (n >= 2). With one replica, its own mean and error.
+struct Combined {
+  double mean = 0, err = 0;
+  int n = 0;
+};
+Combined combine_replicas(const std::vector<double>& means, const std::vector<double>& errors);
+
+}  // namespace dragdem::campaign

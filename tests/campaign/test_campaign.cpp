@@ -1,0 +1,755 @@
+// The campaign layer: parsing and validating campaign files (every mistake
+// refused with a message naming the file and key, nothing run, no database
+// written), the expansion into cases, the combination of replicas, and
+// `dragdem sweep` end to end on examples/smoke.toml: a full sweep, a resume
+// that reruns nothing, a changed file refused, a sweep killed with SIGKILL
+// mid-case and restarted, a sweep stopped with SIGINT and restarted, and
+// failing cases (with a stand-in for the dragdem binary).
+//
+// Every sweep runs in a fresh temporary directory.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <stdlib.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "campaign/campaign.hpp"
+#include "campaign/sweep.hpp"
+#include "core/error.hpp"
+#include "nlohmann/json.hpp"
+
+namespace fs = std::filesystem;
+using namespace dragdem;
+using ::testing::HasSubstr;
+
+namespace {
+
+const fs::path kCli = DRAGDEM_CLI;
+const fs::path kExamples = DRAGDEM_EXAMPLES;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void spit(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+}
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+struct Result {
+  int code = -1;
+  std::string output;
+};
+
+std::ostream& operator<<(std::ostream& os, const Result& r) { return os << "exit " << r.code << ":\n" << r.output; }
+
+// Runs a shell command, stdout and stderr together.
+Result sh(const std::string& cmd) {
+  Result r;
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+  const int st = ::pclose(p);
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  return r;
+}
+
+Result sweep(const fs::path& file, const std::string& extra = "") {
+  return sh(quote(kCli.string()) + " sweep " + quote(file.string()) + " " + extra);
+}
+
+// A read-only view of a campaign database.
+class Db {
+ public:
+  explicit Db(const fs::path& file) {
+    if (sqlite3_open_v2(file.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+      sqlite3_close(db_);
+      db_ = nullptr;
+    }
+    if (db_) sqlite3_busy_timeout(db_, 10000);
+  }
+  ~Db() { sqlite3_close(db_); }
+  bool ok() const { return db_ != nullptr; }
+  // Rows as maps column -> text ("" for NULL); NULL-ness in `nulls`.
+  std::vector<std::map<std::string, std::string>> rows(const std::string& sql) {
+    std::vector<std::map<std::string, std::string>> out;
+    if (!db_) return out;
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &st, nullptr) != SQLITE_OK) {
+      ADD_FAILURE() << "cannot prepare " << sql << ": " << sqlite3_errmsg(db_);
+      return out;
+    }
+    int rc;
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+      std::map<std::string, std::string> row;
+      for (int c = 0; c < sqlite3_column_count(st); ++c) {
+        const auto* t = sqlite3_column_text(st, c);
+        row[sqlite3_column_name(st, c)] = t ? reinterpret_cast<const char*>(t) : "";
+        if (sqlite3_column_type(st, c) == SQLITE_NULL) row[std::string(sqlite3_column_name(st, c)) + ".null"] = "1";
+      }
+      out.push_back(std::move(row));
+    }
+    if (rc != SQLITE_DONE) ADD_FAILURE() << sql << ": " << sqlite3_errmsg(db_);
+    sqlite3_finalize(st);
+    return out;
+  }
+  double real(const std::string& sql) {
+    sqlite3_stmt* st = nullptr;
+    double v = NAN;
+    if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW)
+      v = sqlite3_column_double(st, 0);
+    sqlite3_finalize(st);
+    return v;
+  }
+  long count(const std::string& sql) { return std::lround(real(sql)); }
+  std::string text(const std::string& sql) {
+    auto r = rows(sql);
+    return r.empty() ? "" : r.front().begin()->second;
+  }
+
+ private:
+  sqlite3* db_ = nullptr;
+};
+
+class TempDir : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "dragdem-campaign-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+    dir = pattern;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    if (!HasFailure()) fs::remove_all(dir, ec);
+    else std::fprintf(stderr, "kept %s for inspection\n", dir.c_str());
+  }
+  // examples/smoke.toml with its output in this test's directory.
+  fs::path smoke(const std::string& edit_from = "", const std::string& edit_to = "") {
+    std::string text = slurp(kExamples / "smoke.toml");
+    EXPECT_FALSE(text.empty()) << "cannot read examples/smoke.toml";
+    text = std::regex_replace(text, std::regex(R"(\noutput = "[^"]*")"), "\noutput = \"out\"");
+    if (!edit_from.empty()) {
+      const auto at = text.find(edit_from);
+      EXPECT_NE(at, std::string::npos) << edit_from;
+      if (at != std::string::npos) text.replace(at, edit_from.size(), edit_to);
+    }
+    const fs::path f = dir / "smoke.toml";
+    spit(f, text);
+    return f;
+  }
+  fs::path out() const { return dir / "out"; }
+  fs::path db() const { return dir / "out" / "campaign.sqlite"; }
+  fs::path dir;
+};
+
+// Every consistency rule a finished campaign must satisfy.
+void expect_complete(const fs::path& out, std::size_t cases) {
+  Db db(out / "campaign.sqlite");
+  ASSERT_TRUE(db.ok());
+  EXPECT_EQ(db.text("PRAGMA integrity_check"), "ok");
+  EXPECT_EQ(db.text("PRAGMA journal_mode"), "wal");
+  EXPECT_EQ(db.count("SELECT count(*) FROM cases"), static_cast<long>(cases));
+  EXPECT_EQ(db.count("SELECT count(*) FROM cases WHERE status = 'done'"), static_cast<long>(cases));
+  EXPECT_EQ(db.count("SELECT count(*) FROM cases WHERE status = 'running'"), 0);
+  // Done exactly once: one 'done' event per case, and no case started again after it.
+  for (const auto& r : db.rows("SELECT c.id, count(e.id) AS n FROM cases c LEFT JOIN events e ON e.case_id = c.id "
+                               "AND e.event IN ('done', 'adopted') GROUP BY c.id"))
+    EXPECT_EQ(r.at("n"), "1") << "case " << r.at("id");
+  EXPECT_EQ(db.count("SELECT count(*) FROM events s JOIN events d ON s.case_id = d.case_id AND d.event = 'done' "
+                     "WHERE s.event = 'started' AND s.id > d.id"),
+            0);
+  for (const auto& r : db.rows("SELECT * FROM cases")) {
+    const fs::path d = out / r.at("dir");
+    ASSERT_TRUE(fs::is_directory(d)) << d;
+    for (const char* f : {"summary.json", "config.toml", "case.toml", "final.ckpt", "run.log"})
+      EXPECT_TRUE(fs::exists(d / f)) << d / f;
+    const auto s = nlohmann::json::parse(slurp(d / "summary.json"));
+    EXPECT_EQ(r.at("summary"), slurp(d / "summary.json"));
+    EXPECT_EQ(s.at("status"), "ok");
+    EXPECT_EQ(s.at("shape").get<std::string>(), r.at("shape"));
+    EXPECT_DOUBLE_EQ(s.at("velocity").get<double>(), std::stod(r.at("velocity")));
+    EXPECT_DOUBLE_EQ(s.at("mu").get<double>(), std::stod(r.at("mu")));
+    // The database's numbers are the summary's, bit for bit.
+    Db one(out / "campaign.sqlite");
+    const std::string id = r.at("id");
+    auto col = [&](const char* c) { return one.real(std::string("SELECT ") + c + " FROM cases WHERE id = " + id); };
+    const auto& m = s.at("means");
+    for (const char* k : {"F_D", "F_L", "N"}) {
+      EXPECT_EQ(col(k), m.at(k).at("mean").get<double>()) << k << " of " << d;
+      EXPECT_EQ(col((std::string(k) + "_err").c_str()), m.at(k).at("stderr").get<double>()) << k << " of " << d;
+    }
+    EXPECT_EQ(col("depth_achieved"), s.at("depth").get<double>());
+    EXPECT_EQ(col("steady"), s.at("steady_state").at("reached").get<bool>() ? 1.0 : 0.0);
+    EXPECT_GE(std::stoi(r.at("attempts")), 1);
+    EXPECT_GT(std::stod(r.at("wall_seconds")), 0);
+  }
+  // No half-written case is left behind.
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    const auto n = e.path().filename().string();
+    EXPECT_EQ(n.find(".partial"), std::string::npos) << e.path();
+    EXPECT_EQ(n.find(".failed"), std::string::npos) << e.path();
+  }
+  EXPECT_EQ(db.count("SELECT count(*) FROM results WHERE replicas_done = replicas"), db.count("SELECT count(*) FROM results"));
+}
+
+// ---------------------------------------------------------------- parsing
+
+TEST(CampaignParse, SmokeExpandsIntoItsCases) {
+  const auto cp = campaign::load_campaign(kExamples / "smoke.toml");
+  EXPECT_EQ(cp.name, "smoke");
+  EXPECT_EQ(cp.output, (kExamples / ".." / "runs" / "smoke").lexically_normal());
+  EXPECT_EQ(cp.beds, cp.output / "beds");
+  ASSERT_EQ(cp.cases.size(), 4u);
+  std::set<std::string> beds, dirs;
+  for (const auto& c : cp.cases) {
+    beds.insert(c.bed_key);
+    dirs.insert(c.dir);
+    EXPECT_EQ(c.config.intruder.shape, c.shape);
+    EXPECT_EQ(c.config.intruder.velocity, c.velocity);
+    EXPECT_EQ(c.config.material.contact.mu, c.mu);
+    EXPECT_EQ(c.config.intruder.depth, c.depth);
+    EXPECT_EQ(c.config.run.seed, 1u);
+    EXPECT_EQ(c.config.bed.cache, (cp.output / "beds").string());
+    EXPECT_EQ(c.bed_file, (cp.output / "beds" / ("bed-" + c.bed_key + ".ckpt")).string());
+    EXPECT_GT(c.cost, 0);
+    EXPECT_THAT(c.spec, HasSubstr("bed.width = 20\n"));
+    EXPECT_THAT(c.spec, HasSubstr("intruder.velocity = "));
+  }
+  EXPECT_EQ(beds.size(), 2u) << "cases that differ only by velocity share a bed";
+  EXPECT_EQ(dirs.size(), 4u);
+  EXPECT_TRUE(dirs.count("cases/velocity/S1_mu0.1_v2_h4_r0")) << *dirs.begin();
+  const auto a = nlohmann::json::parse(campaign::analysis_json(cp.analysis));
+  EXPECT_EQ(a.at("regime2"), nlohmann::json::array({1.5, 8.0}));
+}
+
+TEST(CampaignParse, EveryPresetIsValid) {
+  for (const char* f : {"smoke.toml", "quick.toml", "paper.toml"}) {
+    SCOPED_TRACE(f);
+    campaign::Campaign cp;
+    ASSERT_NO_THROW(cp = campaign::load_campaign(kExamples / f));
+    EXPECT_FALSE(cp.cases.empty());
+  }
+  const auto quick = campaign::load_campaign(kExamples / "quick.toml");
+  std::set<std::string> shapes;
+  std::set<double> mus, velocities;
+  for (const auto& c : quick.cases)
+    if (c.series == "velocity") shapes.insert(c.shape), mus.insert(c.mu), velocities.insert(c.velocity);
+  EXPECT_EQ(shapes.size(), 7u);
+  EXPECT_EQ(mus, (std::set<double>{0.0, 0.1, 0.5}));
+  EXPECT_GE(velocities.size(), 8u);
+  EXPECT_EQ(*velocities.begin(), 0.1);
+  EXPECT_EQ(*velocities.rbegin(), 20.0);
+}
+
+TEST(CampaignParse, ReplicasGetTheirOwnSeedsAndBeds) {
+  const std::string text = R"(
+[campaign]
+name = "rep"
+output = "somewhere"
+replicas = 3
+[base]
+run.seed = 7
+bed.width = 20
+bed.grains = 250
+intruder.length_x = 4
+intruder.length_y = 4
+[[grid]]
+name = "v"
+shapes = ["S3"]
+mu = [0.1]
+velocities = [1, 2]
+depths = [4]
+[[grid]]
+name = "deep"
+shapes = ["S1"]
+mu = [0]
+velocities = [1]
+depths = [6]
+base.bed.grains = 400
+[grid.base.intruder]
+travel = 3
+)";
+  const auto cp = campaign::parse_campaign(text, "/tmp/x/rep.toml");
+  EXPECT_EQ(cp.output, fs::path("/tmp/x/somewhere"));
+  ASSERT_EQ(cp.cases.size(), 9u);
+  std::map<std::string, std::set<std::string>> beds_by_velocity;
+  for (const auto& c : cp.cases) {
+    EXPECT_EQ(c.config.run.seed, 7u + static_cast<unsigned>(c.replica));
+    EXPECT_THAT(c.dir, HasSubstr("_r" + std::to_string(c.replica)));
+    if (c.series == "v") {
+      EXPECT_EQ(c.config.bed.grains, 250);
+      EXPECT_EQ(c.config.intruder.travel, 60);  // the default
+      beds_by_velocity[std::to_string(c.velocity)].insert(c.bed_key);
+    } else {
+      EXPECT_EQ(c.config.bed.grains, 400);
+      EXPECT_EQ(c.config.intruder.travel, 3);
+      EXPECT_EQ(c.config.bed.width, 20);
+    }
+  }
+  // Replicas are independent beds; velocities of one replica share one.
+  for (const auto& [v, keys] : beds_by_velocity) EXPECT_EQ(keys.size(), 3u);
+  EXPECT_EQ(beds_by_velocity.begin()->second, beds_by_velocity.rbegin()->second);
+}
+
+TEST(CampaignParse, ReplicasCombine) {
+  auto one = campaign::combine_replicas({5.0}, {0.5});
+  EXPECT_EQ(one.n, 1);
+  EXPECT_EQ(one.mean, 5.0);
+  EXPECT_EQ(one.err, 0.5);
+  // Scatter larger than the propagated errors: s / sqrt(n).
+  auto two = campaign::combine_replicas({11.0, 12.0}, {0.1, 0.1});
+  EXPECT_DOUBLE_EQ(two.mean, 11.5);
+  EXPECT_DOUBLE_EQ(two.err, 0.5);
+  // Propagated errors larger than the scatter: sqrt(sum e^2) / n.
+  auto tight = campaign::combine_replicas({3.0, 3.0, 3.0}, {0.3, 0.3, 0.3});
+  EXPECT_DOUBLE_EQ(tight.err, std::sqrt(0.27) / 3);
+}
+
+// --------------------------------------------------------- bad campaigns
+
+// A valid campaign, then `from` replaced by `to`.
+std::string good_campaign() {
+  return R"([campaign]
+name = "bad"
+output = "out"
+jobs = 1
+[base]
+bed.width = 20
+bed.grains = 250
+intruder.length_x = 4
+intruder.length_y = 4
+intruder.travel = 1
+[[grid]]
+name = "velocity"
+shapes = ["S1", "S3"]
+mu = [0.1]
+velocities = [1.0, 2.0]
+depths = [4.0]
+[analysis]
+regime1 = [0.1, 1.2]
+)";
+}
+
+struct BadCase {
+  const char* name;
+  const char* from;  // replaced in good_campaign() ("" = append `to`)
+  const char* to;
+  std::vector<std::string> needles;
+};
+
+void PrintTo(const BadCase& b, std::ostream* os) { *os << b.name; }
+
+class BadCampaign : public TempDir, public ::testing::WithParamInterface<BadCase> {};
+
+TEST_P(BadCampaign, IsRefusedWithAClearMessageAndNothingWritten) {
+  const auto& p = GetParam();
+  std::string text = good_campaign();
+  if (std::string(p.from).empty()) {
+    text += p.to;
+  } else {
+    const auto at = text.find(p.from);
+    ASSERT_NE(at, std::string::npos) << p.from;
+    text.replace(at, std::string(p.from).size(), p.to);
+  }
+  const fs::path f = dir / "bad.toml";
+  spit(f, text);
+  // The library's message...
+  try {
+    (void)campaign::load_campaign(f);
+    ADD_FAILURE() << "accepted:\n" << text;
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_THAT(msg, HasSubstr(f.string())) << "the message must name the file";
+    for (const auto& n : p.needles) EXPECT_THAT(msg, HasSubstr(n));
+  }
+  // ...and the command line's: exit code 1, nothing run, no database, no output directory.
+  const auto r = sweep(f);
+  EXPECT_EQ(r.code, 1) << r;
+  EXPECT_THAT(r.output, HasSubstr("dragdem: error: "));
+  for (const auto& n : p.needles) EXPECT_THAT(r.output, HasSubstr(n)) << r;
+  EXPECT_FALSE(fs::exists(dir / "out")) << "a refused campaign must write nothing";
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+  EXPECT_EQ(entries, 1u) << "only the campaign file itself";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Campaign, BadCampaign,
+    ::testing::Values(
+        BadCase{"UnknownShape", R"(["S1", "S3"])", R"(["S1", "S9"])",
+                {"grid \"velocity\".shapes[1] = \"S9\": unknown shape", "S1 (square)"}},
+        BadCase{"LowercaseShape", R"(["S1", "S3"])", R"(["s1"])", {"unknown shape", "did you mean \"S1\"?"}},
+        BadCase{"EmptyShapes", R"(["S1", "S3"])", "[]", {"grid \"velocity\".shapes = []", "the grid is empty"}},
+        BadCase{"EmptyVelocities", "velocities = [1.0, 2.0]", "velocities = []",
+                {"grid \"velocity\".velocities = []", "empty"}},
+        BadCase{"EmptyDepths", "depths = [4.0]", "depths = []", {"grid \"velocity\".depths = []", "empty"}},
+        BadCase{"NegativeVelocity", "velocities = [1.0, 2.0]", "velocities = [1.0, -2.0]",
+                {"grid \"velocity\".velocities[1] = -2.0", "a velocity must be > 0"}},
+        BadCase{"ZeroVelocity", "velocities = [1.0, 2.0]", "velocities = [0]",
+                {"velocities[0] = 0", "a velocity must be > 0"}},
+        BadCase{"NegativeFriction", "mu = [0.1]", "mu = [-0.1]", {"grid \"velocity\".mu[0] = -0.1", "[0, 100]"}},
+        BadCase{"NegativeDepth", "depths = [4.0]", "depths = [-1]", {"depths[0] = -1", "a depth"}},
+        BadCase{"VelocityNotANumber", "velocities = [1.0, 2.0]", "velocities = [\"fast\"]",
+                {"velocities[0] = \"fast\"", "expected a velocity"}},
+        BadCase{"VelocitiesNotAnArray", "velocities = [1.0, 2.0]", "velocities = 2.0",
+                {"grid \"velocity\".velocities = 2.0", "non-empty array"}},
+        BadCase{"DuplicateVelocity", "velocities = [1.0, 2.0]", "velocities = [1.0, 1]", {"appears twice"}},
+        BadCase{"MissingGridKey", "depths = [4.0]\n", "", {"grid \"velocity\": missing key 'depths'"}},
+        BadCase{"NoGrid", "[[grid]]\nname = \"velocity\"\nshapes = [\"S1\", \"S3\"]\nmu = [0.1]\nvelocities = [1.0, "
+                          "2.0]\ndepths = [4.0]\n",
+                "", {"no [[grid]]"}},
+        BadCase{"UnknownGridKey", "velocities = [1.0, 2.0]", "velocity = [1.0, 2.0]",
+                {"grid[0]: unknown key 'velocity' (did you mean 'velocities'?)"}},
+        BadCase{"UnknownCampaignKey", "jobs = 1", "jbos = 1", {"[campaign]: unknown key 'jbos' (did you mean 'jobs'?)"}},
+        BadCase{"UnknownSection", "[analysis]", "[analyss]", {"unknown section 'analyss' (did you mean 'analysis'?)"}},
+        BadCase{"UnknownAnalysisKey", "regime1 = [0.1, 1.2]", "regim1 = [0.1, 1.2]",
+                {"[analysis]: unknown key 'regim1' (did you mean 'regime1'?)"}},
+        BadCase{"UnknownBaseKey", "bed.grains = 250", "bed.grians = 250",
+                {"[base]", "unknown key 'bed.grians' (did you mean 'bed.grains'?)"}},
+        BadCase{"UnknownBaseSection", "bed.grains = 250", "bead.grains = 250",
+                {"[base]", "unknown section 'bead' (did you mean 'bed'?)"}},
+        BadCase{"BaseWrongType", "bed.grains = 250", "bed.grains = \"many\"",
+                {"[base]: bed.grains = \"many\": expected an integer"}},
+        BadCase{"BaseOutOfRange", "bed.width = 20", "bed.width = -20", {"[base]: bed.width = -20: expected a number > 0"}},
+        BadCase{"BaseSetsAGridKey", "bed.width = 20", "bed.width = 20\nintruder.velocity = 3",
+                {"base.intruder.velocity = 3: this key is set by each [[grid]]'s velocities"}},
+        BadCase{"WrongType", "jobs = 1", "jobs = \"two\"", {"campaign.jobs = \"two\": expected an integer"}},
+        BadCase{"ReplicasOutOfRange", "jobs = 1", "replicas = 0", {"campaign.replicas = 0: expected an integer in [1, 1000]"}},
+        BadCase{"ThreadsOutOfRange", "jobs = 1", "threads_per_case = 0", {"campaign.threads_per_case = 0"}},
+        BadCase{"BadName", "name = \"bad\"", "name = \"a/b\"", {"campaign.name = \"a/b\"", "letters, digits"}},
+        BadCase{"DuplicateGridName", "", "[[grid]]\nname = \"velocity\"\nshapes = [\"S2\"]\nmu = [0]\nvelocities = "
+                                         "[1]\ndepths = [4]\n",
+                {"grid[1].name = \"velocity\": two grids have this name"}},
+        BadCase{"BadRegime", "regime1 = [0.1, 1.2]", "regime1 = [1.2, 0.1]",
+                {"analysis.regime1 = [1.2, 0.1]", "[lo, hi] with 0 <= lo < hi"}},
+        BadCase{"TooDeep", "depths = [4.0]", "depths = [40.0]",
+                {"case velocity S1 mu=0.1 v=1 h=40 r0", "would touch the wall"}},
+        BadCase{"InvalidToml", "jobs = 1", "jobs = = 1", {"invalid TOML"}},
+        BadCase{"KeyOutsideSections", "[campaign]", "jobs = 3\n[campaign]", {"key 'jobs' is outside any section"}}),
+    [](const ::testing::TestParamInfo<BadCase>& i) { return std::string(i.param.name); });
+
+// ------------------------------------------------------------- sweeping
+
+using Sweep = TempDir;
+
+TEST_F(Sweep, SmokeRunsEveryCaseOnceAndAResumeRerunsNothing) {
+  const auto f = smoke();
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = sweep(f);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(r.code, 0) << r;
+  std::printf("smoke sweep: %.1f s\n", secs);
+  EXPECT_THAT(r.output, HasSubstr("4/4 done, 0 running, 0 left, 0 failed"));
+  EXPECT_THAT(r.output, HasSubstr("ETA"));
+  EXPECT_THAT(r.output, HasSubstr("all 4 cases done"));
+  expect_complete(out(), 4);
+  {
+    Db db(this->db());
+    EXPECT_EQ(db.count("SELECT count(*) FROM cases WHERE attempts = 1"), 4);
+    EXPECT_EQ(db.text("SELECT value FROM meta WHERE key = 'name'"), "smoke");
+    EXPECT_EQ(db.text("SELECT value FROM meta WHERE key = 'campaign_toml'"), slurp(f));
+    EXPECT_EQ(nlohmann::json::parse(db.text("SELECT value FROM meta WHERE key = 'analysis'")).at("regime3"),
+              nlohmann::json::array({10.0, 20.0}));
+    EXPECT_FALSE(db.text("SELECT value FROM meta WHERE key = 'created'").empty());
+    EXPECT_EQ(db.count("SELECT count(*) FROM results"), 4);
+  }
+  // One bed per shape, prepared once, and every case started from the cache.
+  std::size_t beds = 0;
+  for (const auto& e : fs::directory_iterator(out() / "beds")) beds += e.path().extension() == ".ckpt";
+  EXPECT_EQ(beds, 2u);
+  for (const auto& e : fs::recursive_directory_iterator(out() / "cases"))
+    if (e.path().filename() == "summary.json") {
+      EXPECT_THAT(nlohmann::json::parse(slurp(e.path())).at("bed").get<std::string>(), HasSubstr("(cached)"));
+    }
+
+  // Again: nothing to do, nothing rerun.
+  Db before(db());
+  const long events = before.count("SELECT count(*) FROM events");
+  const auto again = sweep(f);
+  EXPECT_EQ(again.code, 0) << again;
+  EXPECT_THAT(again.output, HasSubstr("4 done, 0 failed, 0 to run"));
+  EXPECT_EQ(Db(db()).count("SELECT count(*) FROM events"), events);
+
+  // A changed case is refused, and the database is left alone.
+  spit(f, std::regex_replace(slurp(f), std::regex(R"(intruder\.travel = \S+)"), "intruder.travel = 7"));
+  const auto changed = sweep(f);
+  EXPECT_EQ(changed.code, 1) << changed;
+  EXPECT_THAT(changed.output, HasSubstr("no longer matches its database"));
+  EXPECT_THAT(changed.output, HasSubstr("intruder.travel: 6 in the database, 7 in the file"));
+  EXPECT_EQ(Db(db()).count("SELECT count(*) FROM events"), events);
+  // So is a dropped one.
+  spit(f, std::regex_replace(slurp(smoke()), std::regex(R"(velocities = \[1\.0, 2\.0\])"), "velocities = [1.0]"));
+  const auto dropped = sweep(f);
+  EXPECT_EQ(dropped.code, 1) << dropped;
+  EXPECT_THAT(dropped.output, HasSubstr("2 cases of the database are not in the file"));
+  expect_complete(out(), 4);
+}
+
+// Polls the database until a case is running (its child started), or gives up.
+bool wait_for_running(const fs::path& db, pid_t sweep, double timeout) {
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < timeout) {
+    if (::waitpid(sweep, nullptr, WNOHANG) == sweep) return false;  // ended already
+    if (fs::exists(db)) {
+      Db d(db);
+      if (d.ok() && d.count("SELECT count(*) FROM sqlite_master WHERE name = 'cases'") == 1)
+        for (const auto& r : d.rows("SELECT dir FROM cases WHERE status = 'running'"))
+          if (fs::exists(db.parent_path() / (r.at("dir") + ".partial") / "run.log")) return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+// Starts `dragdem sweep FILE -q` as the leader of its own process group.
+pid_t start_sweep(const fs::path& file, const fs::path& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    std::FILE* out = std::freopen(log.c_str(), "w", stdout);
+    if (!out || ::dup2(::fileno(stdout), 2) < 0) ::_exit(99);
+    ::execl(kCli.c_str(), kCli.c_str(), "sweep", file.c_str(), "-q", static_cast<char*>(nullptr));
+    ::_exit(98);
+  }
+  if (pid > 0) ::setpgid(pid, pid);  // no race with the child's own call
+  return pid;
+}
+
+// True once no live process (zombies do not count: an init that is slow to
+// reap them is not the sweep's fault) is left in the process group.
+bool group_alive(pid_t pgid) {
+  if (::kill(-pgid, 0) != 0 && errno == ESRCH) return false;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/proc", ec)) {
+    const std::string stat = slurp(e.path() / "stat");
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream in(stat.substr(close + 1));
+    char state = 0;
+    long ppid = 0, pgrp = 0;
+    if (in >> state >> ppid >> pgrp && pgrp == pgid && state != 'Z' && state != 'X') return true;
+  }
+  return false;
+}
+
+bool group_gone(pid_t pgid, double timeout) {
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < timeout) {
+    if (!group_alive(pgid)) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+TEST_F(Sweep, KilledWithSigkillMidCaseResumesWithEveryCaseDoneExactlyOnce) {
+  const auto f = smoke();
+  const pid_t pid = start_sweep(f, dir / "first.log");
+  ASSERT_GT(pid, 0);
+  const bool mid_case = wait_for_running(db(), pid, 120);
+  if (mid_case) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  // kill -9 the sweep and every child in its process group at once.
+  ::kill(-pid, SIGKILL);
+  int st = 0;
+  ASSERT_EQ(::waitpid(pid, &st, 0), pid);
+  ASSERT_TRUE(mid_case) << "no case was running before the sweep ended:\n" << slurp(dir / "first.log");
+  ASSERT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGKILL);
+  EXPECT_TRUE(group_gone(pid, 10)) << "a child of the killed sweep is still running";
+
+  // The state the kill left: a case 'running', its half-written .partial directory.
+  std::set<std::string> killed;
+  {
+    Db d(db());
+    for (const auto& r : d.rows("SELECT dir FROM cases WHERE status = 'running'")) killed.insert(r.at("dir"));
+  }
+  ASSERT_FALSE(killed.empty());
+  for (const auto& k : killed) EXPECT_TRUE(fs::exists(out() / (k + ".partial"))) << k;
+
+  const auto r = sweep(f);
+  ASSERT_EQ(r.code, 0) << r;
+  EXPECT_THAT(r.output, HasSubstr("left running by a stopped sweep will run again"));
+  expect_complete(out(), 4);
+  Db d(db());
+  for (const auto& row : d.rows("SELECT dir, attempts, id FROM cases")) {
+    const bool was_killed = killed.count(row.at("dir")) > 0;
+    EXPECT_EQ(row.at("attempts"), was_killed ? "2" : "1") << row.at("dir");
+    EXPECT_EQ(d.count("SELECT count(*) FROM events WHERE event = 'reset' AND case_id = " + row.at("id")),
+              was_killed ? 1 : 0);
+  }
+}
+
+TEST_F(Sweep, InterruptedWithSigintStopsItsCasesAndResumes) {
+  const auto f = smoke();
+  const pid_t pid = start_sweep(f, dir / "first.log");
+  ASSERT_GT(pid, 0);
+  const bool mid_case = wait_for_running(db(), pid, 120);
+  // SIGINT to the sweep alone: it must pass it on to its cases.
+  ::kill(pid, SIGINT);
+  int st = 0;
+  ASSERT_EQ(::waitpid(pid, &st, 0), pid);
+  ASSERT_TRUE(mid_case) << slurp(dir / "first.log");
+  const std::string log = slurp(dir / "first.log");
+  ASSERT_TRUE(WIFEXITED(st)) << log;
+  EXPECT_EQ(WEXITSTATUS(st), 130) << log;
+  EXPECT_THAT(log, HasSubstr("Run the same command again to resume"));
+  EXPECT_TRUE(group_gone(pid, 10)) << "a case outlived the interrupted sweep";
+  {
+    Db d(db());
+    EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'running'"), 0);
+    EXPECT_GE(d.count("SELECT count(*) FROM events WHERE event = 'interrupted'"), 1);
+    EXPECT_EQ(d.text("PRAGMA integrity_check"), "ok");
+  }
+  for (const auto& e : fs::recursive_directory_iterator(out()))
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+  const auto r = sweep(f, "-q");
+  ASSERT_EQ(r.code, 0) << r;
+  expect_complete(out(), 4);
+}
+
+// A stand-in for the dragdem binary: `run` writes a summary whose drag is
+// 10 + the case's seed, or fails when the configuration says velocity = 2.
+fs::path fake_program(const fs::path& dir) {
+  const fs::path p = dir / "fake-dragdem";
+  spit(p, R"(#!/bin/sh
+[ "$1" = run ] || { echo "fake: only run" >&2; exit 1; }
+cfg="$2"; out="$4"
+seed=$(sed -n 's/^seed = //p' "$cfg")
+if grep -q '^velocity = 2.0$' "$cfg"; then echo "fake: boom at v = 2" >&2; exit 2; fi
+mkdir -p "$out"
+cat > "$out/summary.json" <<EOF
+{"status": "ok", "depth": 3.5, "wall_seconds": 0.01,
+ "steady_state": {"reached": true},
+ "means": {"F_D": {"mean": 1$seed.0, "stderr": 0.1}, "F_L": {"mean": -1.0, "stderr": 0.5},
+           "N": {"mean": 2.0, "stderr": 0.0}, "torque": {"mean": 0.0, "stderr": 0.0}}}
+EOF
+echo "fake: done"
+)");
+  fs::permissions(p, fs::perms::owner_all);
+  return p;
+}
+
+TEST_F(Sweep, FailedCasesAreRecordedWithTheirLogAndRetried) {
+  spit(dir / "c.toml", R"([campaign]
+name = "fake"
+output = "out"
+replicas = 2
+[base]
+run.seed = 1
+bed.cache = ""
+bed.width = 20
+bed.grains = 250
+intruder.length_x = 4
+intruder.length_y = 4
+[[grid]]
+name = "v"
+shapes = ["S3"]
+mu = [0.1]
+velocities = [1, 2]
+depths = [4]
+)");
+  campaign::SweepOptions opt;
+  opt.jobs = 2;
+  opt.quiet = true;
+  opt.program = fake_program(dir);
+  EXPECT_EQ(campaign::run_sweep(dir / "c.toml", opt), 2) << "a failed case makes the sweep's exit code non-zero";
+  {
+    Db d(db());
+    EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'done'"), 2);
+    EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'failed'"), 2);
+    for (const auto& r : d.rows("SELECT dir, error FROM cases WHERE status = 'failed'")) {
+      EXPECT_THAT(r.at("error"), HasSubstr("exit code 2"));
+      EXPECT_THAT(r.at("error"), HasSubstr("fake: boom at v = 2"));
+      EXPECT_TRUE(fs::exists(out() / (r.at("dir") + ".failed") / "run.log"));
+      EXPECT_FALSE(fs::exists(out() / (r.at("dir") + ".partial")));
+    }
+    // Two replicas (seeds 1 and 2: drag 11 and 12) make one mean.
+    auto res = d.rows("SELECT * FROM results WHERE velocity = 1.0");
+    ASSERT_EQ(res.size(), 1u);
+    EXPECT_EQ(res[0].at("replicas"), "2");
+    EXPECT_EQ(res[0].at("replicas_done"), "2");
+    EXPECT_DOUBLE_EQ(std::stod(res[0].at("F_D")), 11.5);
+    EXPECT_DOUBLE_EQ(std::stod(res[0].at("F_D_err")), 0.5);
+    EXPECT_DOUBLE_EQ(std::stod(res[0].at("depth_achieved")), 3.5);
+  }
+  // A new start retries the failed cases only.
+  EXPECT_EQ(campaign::run_sweep(dir / "c.toml", opt), 2);
+  Db d(db());
+  EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'failed' AND attempts = 2"), 2);
+  EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'done' AND attempts = 1"), 2);
+  EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'running'"), 0);
+}
+
+// Also: a sweep killed alone (kill -9 of its pid, not of its group) takes its
+// running cases with it, so they cannot race the next sweep.
+TEST_F(Sweep, ASecondSweepIsRefusedWhileTheFirstRunsAndKillingTheFirstKillsItsCases) {
+  spit(dir / "c.toml", R"([campaign]
+name = "slow"
+output = "out"
+[base]
+bed.cache = ""
+[[grid]]
+name = "v"
+shapes = ["S3"]
+mu = [0.1]
+velocities = [1]
+depths = [4]
+)");
+  const fs::path slow = dir / "slow-dragdem";
+  spit(slow, "#!/bin/sh\nexec sleep 30\n");
+  fs::permissions(slow, fs::perms::owner_all);
+  campaign::SweepOptions opt;
+  opt.quiet = true;
+  opt.program = slow;
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    ::_exit(campaign::run_sweep(dir / "c.toml", opt));
+  }
+  ASSERT_GT(pid, 0);
+  ::setpgid(pid, pid);
+  const bool running = wait_for_running(db(), pid, 30);
+  std::string message;
+  if (running) {
+    try {
+      campaign::run_sweep(dir / "c.toml", opt);
+    } catch (const Error& e) {
+      message = e.what();
+    }
+  }
+  ::kill(pid, SIGKILL);  // the sweep only
+  ::waitpid(pid, nullptr, 0);
+  const bool gone = group_gone(pid, 10);
+  if (!gone) ::kill(-pid, SIGKILL);
+  ASSERT_TRUE(running);
+  EXPECT_THAT(message, HasSubstr("another `dragdem sweep` is running this campaign"));
+  EXPECT_TRUE(gone) << "the case outlived its sweep";
+  Db d(db());
+  EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'running'"), 1);  // until the next start resets it
+}
+
+}  // namespace
