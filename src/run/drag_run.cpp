@@ -585,8 +585,8 @@ json summarize(Drag& d, Outcome outcome, const std::string& failure, double wall
     const double drift = kept.size() >= 20 ? analysis::drift_z(kept) : 0.0;
     if (std::fabs(drift) > 3) ss.reached = false;
     summary["steady_state"] = {{"reached", ss.reached}, {"drift_z", drift}, {"start_sample", first_sample},
-                               {"start_time", static_cast<double>(first_sample) * ts.steps_per_sample * ts.dt},
-                               {"end_time", static_cast<double>(rec.samples) * ts.steps_per_sample * ts.dt},
+                               {"start_time", static_cast<double>(first_sample * ts.steps_per_sample) * ts.dt},
+                               {"end_time", static_cast<double>(rec.samples * ts.steps_per_sample) * ts.dt},
                                {"method", "MSER-5 on the drag and a Geweke drift test (|z| <= 3) on what it keeps; means "
                                           "with block-averaged standard errors"}};
     stats["F_D"] = estimate_json(analysis::steady_mean(rec.drag, ss.start));

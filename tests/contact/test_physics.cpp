@@ -155,8 +155,8 @@ Collision collide(const Disk& a, const Disk& b, const EngineParams& ep, long max
     // to del, so ccel = (F . del) / |del|^2.
     for (std::size_t k = 0; k < e.list().entries(); ++k)
       if (e.list().touch[k]) {
-        const auto& ps = e.particles();
-        const double dx = ps.x[0] - ps.x[1], dy = ps.y[0] - ps.y[1];
+        const auto& store = e.particles();
+        const double dx = store.x[0] - store.x[1], dy = store.y[0] - store.y[1];
         const auto& f = e.list().force[k];
         c.min_ccel = std::min(c.min_ccel, (f.fx * dx + f.fy * dy) / (dx * dx + dy * dy));
       }
