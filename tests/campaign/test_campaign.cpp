@@ -479,6 +479,18 @@ TEST_F(Sweep, SmokeRunsEveryCaseOnceAndAResumeRerunsNothing) {
     EXPECT_FALSE(db.text("SELECT value FROM meta WHERE key = 'created'").empty());
     EXPECT_EQ(db.count("SELECT count(*) FROM results"), 4);
   }
+  // The whole chain CI runs: the tables and the figures from this database.
+  const auto an = sh(quote(kCli.string()) + " analyze " + quote(db().string()) + " -o " + quote((out() / "analysis").string()));
+  EXPECT_EQ(an.code, 0) << an;
+  EXPECT_TRUE(fs::exists(out() / "analysis" / "report.md"));
+  EXPECT_TRUE(fs::exists(out() / "analysis" / "table1.csv"));
+  const auto pl = sh(quote(kCli.string()) + " plot " + quote(db().string()) + " -o " + quote((out() / "figures").string()));
+  EXPECT_EQ(pl.code, 0) << pl;
+  std::size_t pngs = 0;
+  if (fs::exists(out() / "figures"))
+    for (const auto& e : fs::directory_iterator(out() / "figures")) pngs += e.path().extension() == ".png";
+  EXPECT_GE(pngs, 3u) << pl;
+
   // One bed per shape, prepared once, and every case started from the cache.
   std::size_t beds = 0;
   for (const auto& e : fs::directory_iterator(out() / "beds")) beds += e.path().extension() == ".ckpt";
