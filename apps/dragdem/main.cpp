@@ -16,6 +16,7 @@
 #include "campaign/sweep.hpp"
 #include "report/report.hpp"
 #include "run/drag_run.hpp"
+#include "run/export_lammps.hpp"
 #include "run/stop.hpp"
 
 namespace fs = std::filesystem;
@@ -132,6 +133,17 @@ int main(int argc, char** argv) {
   plot->add_option("db", pl_db, "campaign database (campaign.sqlite)")->required()->check(CLI::ExistingFile);
   plot->add_option("-o,--output", pl_out, "directory for the figures (default: beside the database)");
 
+  Common exp_opts;
+  std::string exp_bed, exp_out;
+  std::int64_t exp_steps = -1;
+  auto* exp = app.add_subcommand("export-lammps", "write a LAMMPS data file and input script that run the same drag "
+                                                  "in LAMMPS (same grains, wall, intruder, contact law, dt, skin)");
+  add_common(exp, exp_opts);
+  exp->add_option("--bed", exp_bed, "bed checkpoint (default: bed.file, the cache, or a freshly prepared bed)")
+      ->check(CLI::ExistingFile);
+  exp->add_option("-o,--output", exp_out, "directory for bed.data and in.drag")->required();
+  exp->add_option("--steps", exp_steps, "steps of the LAMMPS run (default: the whole travel)");
+
   Common show_opts;
   auto* show = app.add_subcommand("config", "print the fully resolved configuration (every default filled in)");
   add_common(show, show_opts);
@@ -177,6 +189,18 @@ int main(int argc, char** argv) {
       const auto ck = run::import_bed(imp_file, {grain_types, wall_types, intruder_types}, imp_quiet);
       io::write_checkpoint(imp_out, ck);
       fmt::print("bed written to {}\n", imp_out);
+    } else if (*exp) {
+      const auto cfg = load(exp_opts);
+      run::RunOptions o;
+      if (!exp_bed.empty()) o.bed = exp_bed;
+      o.quiet = exp_opts.quiet;
+      std::string origin;
+      const auto bed = run::obtain_bed(cfg, o, origin);
+      const auto ex = run::export_lammps(cfg, bed, exp_out, exp_steps);
+      fmt::print("LAMMPS input written: {} and {} ({} grains, {} wall and {} intruder disks; dt = {:.6g}, {} steps); "
+                 "run it with: cd {} && lmp -in {}\n",
+                 ex.data.string(), ex.script.string(), ex.grains, ex.wall, ex.intruder, ex.dt, ex.steps, exp_out,
+                 ex.script.filename().string());
     } else if (*sweep) {
       sweep_opt.program = fs::canonical("/proc/self/exe");
       return campaign::run_sweep(sweep_file, sweep_opt);

@@ -133,9 +133,6 @@ LammpsExport export_lammps(const config::Config& c, const io::Checkpoint& bed, c
   // ---- in.drag ---------------------------------------------------------
   const auto& k = c.material.contact;
   const std::int64_t sps = ts.steps_per_sample;
-  // Thermo every ~5 % of the run, a whole number of samples (fix running's
-  // output interval).
-  const std::int64_t thermo = sps * std::max<std::int64_t>(1, (steps / 20 + sps / 2) / sps);
   const bool disc = c.material.inertia == integrate::Inertia::Disc;
   std::string s;
   auto line = [&](const std::string& text) {
@@ -234,6 +231,8 @@ LammpsExport export_lammps(const config::Config& c, const io::Checkpoint& bed, c
   cmd("variable lift equal c_fint[2]", "F_L = F_y (positive up)");
   cmd("variable nsamples equal floor(v_steps/v_sps)", "dragdem's samples: steps SPS, 2 SPS, ...");
   cmd("variable nlast equal v_nsamples*v_sps", "the last sample's step");
+  line("if \"${nsamples} < 1\" then \"print 'dragdem-export: steps = ${steps} is less than one sample (${sps} steps)'\" "
+       "\"quit 1\"");
   cmd("fix mean all ave/time ${sps} ${nsamples} ${nlast} v_drag v_lift", "mean over dragdem's sampling steps");
   cmd("fix running all ave/time 1 ${sps} ${sps} v_drag v_lift ave running", "running mean over steps 1..n");
   line("if \"${series} != 0\" then &");
@@ -241,7 +240,8 @@ LammpsExport export_lammps(const config::Config& c, const io::Checkpoint& bed, c
   line("");
   cmd("thermo_style custom step time v_drag v_lift f_running[1] f_running[2] atoms", "");
   cmd("thermo_modify norm no", "totals, not per-atom values");
-  cmd(fmt::format("thermo {}", thermo), "a whole number of samples");
+  cmd("variable nthermo equal v_sps*(floor(v_steps/(20*v_sps))+1)", "");
+  cmd("thermo ${nthermo}", "about 20 lines, a whole number of samples");
   line("");
   cmd("run ${steps}", "");
   line("");
