@@ -236,26 +236,7 @@ fs::path resolve(const fs::path& dir, const std::string& p) {
 // Pours (without settling) the bed a case needs, to catch a geometry that
 // cannot work (an intruder below the wall, a box too narrow) before anything runs.
 void check_geometry(const config::Config& c) {
-  scene::BedParams bp;
-  bp.width = c.bed.width;
-  bp.grains = c.bed.grains;
-  bp.diameter_min = c.bed.diameter_min;
-  bp.diameter_max = c.bed.diameter_max;
-  bp.wall_diameter = c.bed.wall_diameter;
-  bp.density = c.material.density;
-  bp.packing_fraction = c.bed.packing_fraction;
-  bp.pour_spacing = c.bed.pour_spacing;
-  bp.seed = c.run.seed;
-  scene::Placement pl;
-  pl.shape = body::default_shape(c.intruder.shape);
-  if (c.intruder.length_x || c.intruder.length_y)
-    pl.shape = body::with_size(pl.shape, c.intruder.length_x.value_or(pl.shape.length_x),
-                               c.intruder.length_y.value_or(pl.shape.length_y));
-  pl.surface_diameter = c.intruder.surface_diameter;
-  pl.x = c.intruder.x;
-  pl.y = c.intruder.y;
-  pl.depth = c.intruder.depth;
-  (void)scene::pour(bp, pl);
+  (void)scene::pour(run::bed_params(c), run::placement(c));
 }
 
 }  // namespace

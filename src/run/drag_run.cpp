@@ -146,8 +146,7 @@ std::string bed_key(const config::Config& c) {
   return fmt::format("{:016x}", h);
 }
 
-io::Checkpoint prepare_bed(const config::Config& c, bool quiet) {
-  set_threads(c.run.threads);
+scene::BedParams bed_params(const config::Config& c) {
   scene::BedParams bp;
   bp.width = c.bed.width;
   bp.grains = c.bed.grains;
@@ -158,12 +157,23 @@ io::Checkpoint prepare_bed(const config::Config& c, bool quiet) {
   bp.packing_fraction = c.bed.packing_fraction;
   bp.pour_spacing = c.bed.pour_spacing;
   bp.seed = c.run.seed;
+  return bp;
+}
+
+scene::Placement placement(const config::Config& c) {
   scene::Placement pl;
   pl.shape = shape_of(c);
   pl.surface_diameter = c.intruder.surface_diameter;
   pl.x = c.intruder.x;
   pl.y = c.intruder.y;
   pl.depth = c.intruder.depth;
+  return pl;
+}
+
+io::Checkpoint prepare_bed(const config::Config& c, bool quiet) {
+  set_threads(c.run.threads);
+  const auto bp = bed_params(c);
+  const auto pl = placement(c);
   auto sc = scene::pour(bp, pl);
 
   // Grains land on the bed at about the free-fall speed from the top of the pour.

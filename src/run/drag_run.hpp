@@ -56,6 +56,10 @@ class Interrupted : public Error {
 // Thrown by RunOptions::crash_at_step: leaves everything as a SIGKILL would.
 class SimulatedCrash : public std::exception {};
 
+// The scene a configuration describes: the bed to pour and where the intruder goes.
+scene::BedParams bed_params(const config::Config& c);
+scene::Placement placement(const config::Config& c);
+
 // Pours and settles a bed for this configuration; returns it as a checkpoint
 // (meta.kind = "bed", with the intruder, the free surface and the achieved depth).
 io::Checkpoint prepare_bed(const config::Config& c, bool quiet);
