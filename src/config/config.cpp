@@ -43,9 +43,15 @@ std::string show(const toml::node& n) {
     std::string t = "\"";
     const std::string v = *n.value<std::string>();  // a copy: the optional is a temporary
     for (char ch : v) {
-      if (ch == '"' || ch == '\\') t += '\\';
-      if (ch == '\n') { t += "\\n"; continue; }
-      t += ch;
+      const auto u = static_cast<unsigned char>(ch);
+      if (ch == '"' || ch == '\\') {
+        t += '\\';
+        t += ch;
+      } else if (u < 0x20 || u == 0x7f) {
+        t += fmt::format("\\u{:04X}", u);  // TOML forbids raw control characters in strings
+      } else {
+        t += ch;
+      }
     }
     return t + "\"";
   }

@@ -24,7 +24,7 @@ class Writer {
   template <class T>
   void put_array(const std::vector<T>& v) {
     put<std::uint64_t>(v.size());
-    out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    if (!v.empty()) out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
   void put_string(const std::string& s) {
     put<std::uint64_t>(s.size());
@@ -54,7 +54,7 @@ class Reader {
       throw Error(fmt::format("checkpoint '{}' is corrupt: an array has {} entries, expected {}", name_, n, expected));
     std::vector<T> v(n);
     need(n * sizeof(T));
-    std::memcpy(v.data(), p_ + pos_, n * sizeof(T));
+    if (n > 0) std::memcpy(v.data(), p_ + pos_, n * sizeof(T));  // an empty vector's data() may be null
     pos_ += n * sizeof(T);
     return v;
   }

@@ -247,7 +247,9 @@ void Parser::atoms_section(const Line& head) {
   }
   if (!natoms_) fail(head.number, "Atoms section before the header's 'N atoms' line");
   const auto n = static_cast<std::size_t>(*natoms_);
-  data_.atoms.reserve(n);
+  // Reserve no more than the lines left could hold: a huge count in a small
+  // (or hostile) file must fail as a count mismatch, not exhaust memory.
+  data_.atoms.reserve(std::min(n, lines_.size() - std::min(lines_.size(), next_)));
   std::size_t columns = 0;
   while (data_.atoms.size() < n) {
     if (next_ >= lines_.size())
@@ -287,6 +289,10 @@ void Parser::atoms_section(const Line& head) {
     if (!(a.density > 0))
       fail(l.number, fmt::format("atom {}: density {} must be positive", a.id, a.density));
     a.mass = lammps_sphere_mass(a.diameter, a.density);
+    if (!(a.mass > 0) || !std::isfinite(a.mass))
+      fail(l.number, fmt::format("atom {}: diameter {} and density {} give the mass {}, which is not a finite "
+                                 "positive number",
+                                 a.id, a.diameter, a.density, a.mass));
     a.x = number(l, 4, "x");
     a.y = number(l, 5, "y");
     a.z = number(l, 6, "z");
