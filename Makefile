@@ -1,6 +1,7 @@
 # dragdem: the two set-up commands of the README, and a few conveniences.
 #   make demo   install missing Debian packages, build (Release), run examples/demo.toml
 #   make test   install missing Debian packages, build, run the whole test suite
+#   make test-asan  the test suite under AddressSanitizer + UndefinedBehaviorSanitizer
 #   make bench  build and run the benchmark of the reference system
 JOBS ?= $(shell nproc)
 SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
@@ -8,7 +9,7 @@ SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 DEBS := cmake make g++ pkg-config libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev \
         zlib1g-dev libsqlite3-dev libcairo2-dev libgtest-dev libbenchmark-dev python3 python3-matplotlib
 
-.PHONY: deps build demo test bench clean
+.PHONY: deps build demo test test-asan bench clean
 
 deps:
 	@missing=$$(for p in $(DEBS); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done); \
@@ -26,6 +27,12 @@ demo: build
 
 test: build
 	ctest --preset release -j $(JOBS)
+
+# The suite under AddressSanitizer + UndefinedBehaviorSanitizer (build/asan).
+test-asan: deps
+	cmake --preset asan >/dev/null
+	cmake --build --preset asan -j $(JOBS)
+	ctest --preset asan -j $(JOBS)
 
 bench: build
 	./build/release/bench/bench_reference
