@@ -169,7 +169,8 @@ LammpsExport export_lammps(const config::Config& c, const io::Checkpoint& bed, c
   line("# advance history at its setup force evaluation), while dragdem continues the bed with its saved");
   line("# histories. Beyond two bodies the force summation order differs as well, so trajectories diverge");
   line("# chaotically: the two runs agree statistically (mean drag and lift within their errors), not bit");
-  line("# for bit.");
+  line("# for bit. For a history-free start in both codes, run dragdem from this bed.data imported back");
+  line("# (dragdem import bed.data --grain-types 1 --wall-types 2 --intruder-types 3); docs/lammps-export.md.");
   line("#");
   line("# Run:   lmp -in in.drag                        (in this directory; one core)");
   line("#        mpirun -np 2 lmp -in in.drag           (two MPI ranks; as root add --allow-run-as-root)");
