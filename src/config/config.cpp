@@ -362,7 +362,11 @@ void apply_override(Config& c, const std::string& assignment) {
   } catch (const toml::parse_error&) {
     if (value.find_first_of("\"\\") != std::string::npos)
       throw Error(fmt::format("{}: the value {} is not a valid TOML value", what, value));
-    t = toml::parse(fmt::format("v = \"{}\"\n", value));
+    try {
+      t = toml::parse(fmt::format("v = \"{}\"\n", value));
+    } catch (const toml::parse_error&) {
+      throw Error(fmt::format("{}: the value {} is not a valid TOML value", what, value));
+    }
   }
   auto base = toml::parse(to_toml(c));
   base[section].as_table()->insert_or_assign(key, *t.get("v"));

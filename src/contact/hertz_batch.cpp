@@ -12,7 +12,11 @@ template <bool Update, bool LimitDamping>
 [[gnu::always_inline]] inline void kernel(const ContactParams& p, double dt, ContactBatch& b) {
   const double kn = p.kn, kt = p.kt, gn = p.gamma_n, gt = p.gamma_t, mu = p.mu;
   const std::size_t n = b.size;
+#if defined(__clang__)
+#pragma clang loop vectorize(assume_safety)
+#else
 #pragma GCC ivdep
+#endif
   for (std::size_t q = 0; q < n; ++q) {
     const double delx = b.delx[q], dely = b.dely[q], rsq = b.rsq[q];
     const double radi = b.radi[q], radj = b.radj[q], meff = b.meff[q];
