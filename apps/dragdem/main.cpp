@@ -133,6 +133,15 @@ int main(int argc, char** argv) {
   plot->add_option("db", pl_db, "campaign database (campaign.sqlite)")->required()->check(CLI::ExistingFile);
   plot->add_option("-o,--output", pl_out, "directory for the figures (default: beside the database)");
 
+  std::string re_db, re_out;
+  report::ReproduceOptions re_opt;
+  auto* repro = app.add_subcommand("reproduce", "REPRODUCTION.md: the paper's tables, claims and figures beside the "
+                                                "campaign's (run `dragdem plot DB -o DIR/figures` first for the images)");
+  repro->add_option("db", re_db, "campaign database (campaign.sqlite)")->required()->check(CLI::ExistingFile);
+  repro->add_option("-o,--out", re_out, "directory for REPRODUCTION.md")->required();
+  repro->add_option("--figures", re_opt.figures, "where the figures are, relative to --out (default: figures)");
+  repro->add_option("--tables", re_opt.tables, "where analyze's tables are written, relative to --out (default: tables)");
+
   Common exp_opts;
   std::string exp_bed, exp_out;
   std::int64_t exp_steps = -1;
@@ -208,6 +217,10 @@ int main(int argc, char** argv) {
       return report::analyze(an_db, an_out.empty() ? fs::path(an_db).parent_path() : fs::path(an_out));
     } else if (*plot) {
       return report::plot(pl_db, pl_out.empty() ? fs::path(pl_db).parent_path() : fs::path(pl_out));
+    } else if (*repro) {
+      re_opt.db_arg = re_db;
+      re_opt.out_arg = re_out;
+      return report::reproduce(re_db, re_out, re_opt);
     } else if (*show) {
       fmt::print("{}", config::to_toml(load(show_opts)));
     }

@@ -490,4 +490,46 @@ std::vector<Profile> load_profiles(const Campaign& c, std::vector<std::string>& 
   return out;
 }
 
+namespace {
+bool has_column(Db& db, const char* table, const char* column, const fs::path& p) {
+  Stmt st(db, fmt::format("PRAGMA table_info({})", table), p);
+  while (sqlite3_step(st.s) == SQLITE_ROW)
+    if (st.text(1) == column) return true;
+  return false;
+}
+}  // namespace
+
+CampaignRecords load_records(const fs::path& db_path) {
+  CampaignRecords out;
+  Db db(db_path);
+  {
+    Stmt st(db, "SELECT key, value FROM meta", db_path);
+    while (sqlite3_step(st.s) == SQLITE_ROW) out.meta[st.text(0)] = st.text(1);
+  }
+  const std::string spec = has_column(db, "cases", "case_spec", db_path) ? "case_spec" : "NULL";
+  const std::string error = has_column(db, "cases", "error", db_path) ? "error" : "NULL";
+  Stmt st(db,
+          fmt::format("SELECT id, series, shape, mu, velocity, depth, replica, status, dir, {}, {} FROM cases ORDER BY id",
+                      spec, error),
+          db_path);
+  int rc;
+  while ((rc = sqlite3_step(st.s)) == SQLITE_ROW) {
+    CaseRecord r;
+    r.id = sqlite3_column_int64(st.s, 0);
+    r.series = st.text(1);
+    r.shape = st.text(2);
+    r.mu = st.real(3).value_or(0);
+    r.velocity = st.real(4).value_or(0);
+    r.depth = st.real(5).value_or(0);
+    r.replica = sqlite3_column_int64(st.s, 6);
+    r.status = st.text(7);
+    r.dir = st.text(8);
+    r.spec = st.text(9);
+    r.error = st.text(10);
+    out.cases.push_back(std::move(r));
+  }
+  if (rc != SQLITE_DONE) throw Error(fmt::format("{}: reading cases: {}", db_path.string(), sqlite3_errmsg(db.h)));
+  return out;
+}
+
 }  // namespace dragdem::report

@@ -119,4 +119,21 @@ std::vector<Profile> load_profiles(const Campaign& c, std::vector<std::string>& 
 double profile_mu(const Campaign& c);
 std::vector<double> profile_velocities(const Campaign& c);
 
+// What the database holds beyond the analysis' inputs (for dragdem
+// reproduce): every meta row, and every case with its explicit configuration
+// keys (case_spec: "section.key = value" lines, valid TOML; "" when the
+// column is missing) and, for a failed case, its error.
+struct CaseRecord {
+  long long id = 0;
+  std::string series, shape, status, dir, spec, error;
+  double mu = 0, velocity = 0, depth = 0;
+  long long replica = 0;
+};
+struct CampaignRecords {
+  std::map<std::string, std::string> meta;
+  std::vector<CaseRecord> cases;  // ordered by id
+};
+// Throws dragdem::Error when the file is missing or not a campaign database.
+CampaignRecords load_records(const std::filesystem::path& db);
+
 }  // namespace dragdem::report

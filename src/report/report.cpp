@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "report/analysis_files.hpp"
 #include "report/campaign_data.hpp"
 #include "report/tables.hpp"
 
@@ -569,10 +570,13 @@ std::optional<PngSize> png_size(const fs::path& png) {
   return PngSize{be(16), be(20)};
 }
 
-int analyze(const fs::path& db, const fs::path& out_dir0) {
-  const fs::path out_dir = out_or_dot(out_dir0);
-  const Campaign c = load_checked(db);
-  const Analysis a = analyze_campaign(c);
+Campaign load_campaign_checked(const fs::path& db) { return load_checked(db); }
+
+std::string markdown_table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
+  return md_table(header, rows);
+}
+
+std::string write_analysis_files(const Campaign& c, const Analysis& a, const fs::path& out_dir) {
   fs::create_directories(out_dir);
   const std::string md = markdown(c, a);
   io::write_file_atomically(out_dir / "report.md", md);
@@ -585,6 +589,14 @@ int analyze(const fs::path& db, const fs::path& out_dir0) {
   io::write_file_atomically(out_dir / "velocity_points.csv", points_csv(c.velocity));
   io::write_file_atomically(out_dir / "depth_points.csv", points_csv(c.depth));
   io::write_file_atomically(out_dir / "excluded.csv", excluded_csv(c));
+  return md;
+}
+
+int analyze(const fs::path& db, const fs::path& out_dir0) {
+  const fs::path out_dir = out_or_dot(out_dir0);
+  const Campaign c = load_checked(db);
+  const Analysis a = analyze_campaign(c);
+  const std::string md = write_analysis_files(c, a, out_dir);
   fmt::print("{}\n", md);
   fmt::print("[analyze] wrote report.md, table1.csv, table2.csv, yield_drag.csv, depth_fits.csv, orderings.csv, "
              "orderings_summary.csv, velocity_points.csv, depth_points.csv, excluded.csv in {}\n",

@@ -15,6 +15,17 @@ int analyze(const std::filesystem::path& db, const std::filesystem::path& out_di
 // Writes the figures (PNG and PDF) into out_dir. Returns the exit code.
 int plot(const std::filesystem::path& db, const std::filesystem::path& out_dir);
 
+// dragdem reproduce: writes out_dir/REPRODUCTION.md, the paper's tables,
+// claims and figures beside ours, and analyze's tables into
+// out_dir/<tables>. The figures are expected in out_dir/<figures> (written
+// by `dragdem plot DB -o out_dir/<figures>`) and linked relative to out_dir.
+struct ReproduceOptions {
+  std::string figures = "figures";  // relative to out_dir
+  std::string tables = "tables";    // relative to out_dir
+  std::string db_arg, out_arg;      // the paths as typed, for the regenerate command ("" = db, out_dir)
+};
+int reproduce(const std::filesystem::path& db, const std::filesystem::path& out_dir, const ReproduceOptions& o = {});
+
 // The figures `plot` draws, with the size it asks matplotlib for: a PNG is
 // exactly width_in * dpi by height_in * dpi pixels.
 struct FigureSpec {

@@ -8,6 +8,7 @@
 
 #include "analysis/fits.hpp"
 #include "report/campaign_data.hpp"
+#include "report/paper_reference.hpp"
 
 namespace dragdem::report {
 
@@ -87,17 +88,11 @@ struct Analysis {
 
 Analysis analyze_campaign(const Campaign& c);
 
-// The paper's printed values, for comparison.
-struct PaperTable1 {
-  const char* shape;
-  double mu, minus_eps, zeta1, r2_zeta1, zeta2, r2_zeta2;
-};
-const std::vector<PaperTable1>& paper_table1();
-struct PaperTable2 {
-  const char* shape;
-  double phi_sim, lcs_over_S;
-};
-const std::vector<PaperTable2>& paper_table2();
+// The paper's printed values, for comparison (transcribed in paper_reference.cpp).
+using PaperTable1 = paper::Table1Row;
+inline const std::vector<PaperTable1>& paper_table1() { return paper::table1(); }
+using PaperTable2 = paper::Table2Row;
+inline const std::vector<PaperTable2>& paper_table2() { return paper::table2(); }
 
 // "12.34 ± 0.05": the error to two significant digits, the mean to match.
 std::string pm(const Value& v);
