@@ -38,7 +38,7 @@ add_subdirectory(src)
 
 add_executable(dragdem_cli apps/dragdem/main.cpp)
 set_target_properties(dragdem_cli PROPERTIES OUTPUT_NAME dragdem)
-target_link_libraries(dragdem_cli PRIVATE dragdem_run dragdem_campaign dragdem_report dragdem_options CLI11::CLI11)
+target_link_libraries(dragdem_cli PRIVATE dragdem_run dragdem_campaign dragdem_report dragdem_render dragdem_options CLI11::CLI11)
 
 if(DRAGDEM_BUILD_TESTS)
   enable_testing()

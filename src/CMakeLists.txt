@@ -7,7 +7,7 @@ function(dragdem_layer layer)
   target_link_libraries(dragdem_${layer} PUBLIC ${L_DEPS} PRIVATE dragdem_options)
 endfunction()
 
-set(DRAGDEM_LAYERS core contact neighbor integrate body engine config io analysis scene observe run campaign report)
+set(DRAGDEM_LAYERS core contact neighbor integrate body engine config io analysis scene observe run campaign report render)
 add_library(dragdem INTERFACE)
 foreach(layer IN LISTS DRAGDEM_LAYERS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)

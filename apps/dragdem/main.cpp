@@ -18,6 +18,7 @@
 #include "run/drag_run.hpp"
 #include "run/export_lammps.hpp"
 #include "run/stop.hpp"
+#include "render/snapshot.hpp"
 
 namespace fs = std::filesystem;
 using namespace dragdem;
@@ -157,6 +158,24 @@ int main(int argc, char** argv) {
   auto* show = app.add_subcommand("config", "print the fully resolved configuration (every default filled in)");
   add_common(show, show_opts);
 
+  render::SnapshotRequest snap_req;
+  std::string snap_dir, snap_out;
+  double snap_window = 0, snap_vmax = 0;
+  auto* snap = app.add_subcommand("snapshot", "PNG images of the bed around the intruder, grains coloured by speed "
+                                              "(the final state, or dump frames with --time)");
+  snap->add_option("run_dir", snap_dir, "run directory written by dragdem run")->required();
+  snap->add_option("-o,--out", snap_out, "directory for the images (default: RUN_DIR/snapshots)");
+  snap->add_option("--time", snap_req.times,
+                   "render the dump frame nearest this time in sqrt(d/g) since the drag started into "
+                   "snapshot_t<T>.png (repeatable; needs output.dump_every > 0)");
+  auto* snap_window_opt = snap->add_option("--window", snap_window,
+                                           "half-width in d of the region around the intruder (default: 30, at "
+                                           "most half the box width)");
+  snap->add_option("--width", snap_req.options.width_px, "image width in pixels (default 1200)");
+  auto* snap_vmax_opt = snap->add_option("--vmax", snap_vmax,
+                                         "speed at the top of the colour scale in sqrt(g d) (default: the "
+                                         "intruder speed, else the grains' 99th percentile)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -221,6 +240,15 @@ int main(int argc, char** argv) {
       re_opt.db_arg = re_db;
       re_opt.out_arg = re_out;
       return report::reproduce(re_db, re_out, re_opt);
+    } else if (*snap) {
+      snap_req.run_dir = snap_dir;
+      if (!snap_out.empty()) snap_req.out = snap_out;
+      if (*snap_window_opt) snap_req.options.window = snap_window;
+      if (*snap_vmax_opt) snap_req.options.vmax = snap_vmax;
+      for (const auto& w : render::snapshot(snap_req))
+        fmt::print("wrote {} ({}x{} px, t = {:.6g}, x = {:.4g} .. {:.4g}, y = {:.4g} .. {:.4g}, vmax = {:.4g})\n",
+                   w.png.string(), w.size.width, w.size.height, w.time, w.region.x0, w.region.x1, w.region.y0,
+                   w.region.y1, w.vmax);
     } else if (*show) {
       fmt::print("{}", config::to_toml(load(show_opts)));
     }
