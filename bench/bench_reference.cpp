@@ -69,6 +69,10 @@ int main(int argc, char** argv) {
     fmt::print("{:>7} {:>10} {:>12.1f} {:>9.1f} {:>9.1f} {:>9.1f} {:>9.1f} {:>7}\n", t, steps,
                wall * 1e9 / (double(steps) * double(n_grains)), pct(p.pair, p0.pair), pct(p.gather, p0.gather),
                pct(p.neighbor, p0.neighbor), pct(p.integrate, p0.integrate), p.builds - p0.builds);
+    if (t == threads.front())
+      fmt::print("        list: {:.2f} entries and {:.2f} touching contacts per particle\n",
+                 double(e->list().entries()) / double(e->particles().size()),
+                 double(e->list().touching()) / double(e->particles().size()));
   }
   return 0;
 }

@@ -26,7 +26,10 @@ struct ContactBatch {
   double fx[kCapacity], fy[kCapacity], tor[kCapacity];
 
   bool full() const { return size == kCapacity; }
-  void push(std::uint32_t k, const PairInput& in, double r2, Shear s) {
+  // Writes a candidate pair into the next free slot without taking it; the
+  // caller then adds 1 to size when the pair touches. Staging every pair
+  // and counting only the touching ones avoids a hard-to-predict branch.
+  void stage(std::uint32_t k, const PairInput& in, double r2, Shear s) {
     entry[size] = k;
     delx[size] = in.delx;
     dely[size] = in.dely;
@@ -40,6 +43,9 @@ struct ContactBatch {
     meff[size] = in.meff;
     sx[size] = s.x;
     sy[size] = s.y;
+  }
+  void push(std::uint32_t k, const PairInput& in, double r2, Shear s) {
+    stage(k, in, r2, s);
     ++size;
   }
 };

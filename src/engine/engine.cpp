@@ -82,13 +82,7 @@ void Engine::step() {
   if (rebuild_due) rebuild();
   profile_.neighbor += seconds_since(t0);
 
-  t0 = Clock::now();
-  pair_pass(true);
-  profile_.pair += seconds_since(t0);
-  t0 = Clock::now();
-  gather_pass(true);
-  profile_.gather += seconds_since(t0);
-  if (overlap_exceeded_) report_overlap();
+  force_pass(true, true);
   ++profile_.steps;
 }
 
@@ -99,12 +93,24 @@ bool Engine::integrate_first_half() {
   const double trigger = 0.25 * params_.skin * params_.skin, dt = params_.dt;
   const std::size_t n = ps_.size();
   bool flag = false;
-#pragma omp parallel for schedule(static) reduction(|| : flag) if (use_threads(n))
-  for (std::size_t i = 0; i < n; ++i) {
-    if (is_mobile(ps_.role[i])) integrate::kick_drift(ps_, kicks_, i, dt);
-    const double dx = ps_.x[i] - x_build_[i], dy = ps_.y[i] - y_build_[i];
-    // Written so that a NaN position also triggers (and is caught there).
-    if (!(dx * dx + dy * dy <= trigger)) flag = true;
+  const int threads = use_threads(n) ? omp_get_max_threads() : 1;
+#pragma omp parallel num_threads(threads) reduction(|| : flag)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t lo = n * t / nt, hi = n * (t + 1) / nt;
+    integrate::kick_drift_block(ps_, kicks_, lo, hi, dt);
+    const double* __restrict x = ps_.x.data();
+    const double* __restrict y = ps_.y.data();
+    const double* __restrict xb = x_build_.data();
+    const double* __restrict yb = y_build_.data();
+    bool moved = false;
+    for (std::size_t i = lo; i < hi; ++i) {
+      const double dx = x[i] - xb[i], dy = y[i] - yb[i];
+      // Written so that a NaN position also triggers (and is caught there).
+      moved |= !(dx * dx + dy * dy <= trigger);
+    }
+    flag = moved;
   }
   return flag;
 }
@@ -158,126 +164,123 @@ void Engine::rebuild() {
   ++profile_.builds;
 }
 
-void Engine::compute_forces(bool update_history) {
-  auto t0 = Clock::now();
-  pair_pass(update_history);
-  profile_.pair += seconds_since(t0);
-  t0 = Clock::now();
-  gather_pass(false);
-  profile_.gather += seconds_since(t0);
-  if (overlap_exceeded_) report_overlap();
-}
+void Engine::compute_forces(bool update_history) { force_pass(update_history, false); }
 
-void Engine::pair_pass(bool update_history) {
-  // Two stages per block of pairs: a scan that finds the touching ones (and
-  // forgets the history of those that came apart), then the law over the
-  // block in SIMD lanes (contact/hertz_batch.hpp), then the results back
-  // into the list. Each entry belongs to one thread's rows: no races.
+void Engine::force_pass(bool update_history, bool final_kick) {
+  // Each thread owns the rows [lo, hi): it sums the forces of its own
+  // entries on their owners as it evaluates them, then (after a barrier, once
+  // every entry's force is known) the reverse entries on their partners.
+  // Every particle's sum runs in the same order whatever the thread count.
   const std::size_t n = ps_.size();
-  const double limit = params_.max_overlap_fraction;
   const int threads = use_threads(n) ? omp_get_max_threads() : 1;
   if (batches_.size() < static_cast<std::size_t>(threads)) batches_.resize(static_cast<std::size_t>(threads));
   bool exceeded = false;
-  auto& L = list_;
+  const auto t0 = Clock::now();
+  auto t_pair = t0;
 #pragma omp parallel num_threads(threads) reduction(|| : exceeded)
   {
-    contact::ContactBatch& b = batches_[static_cast<std::size_t>(omp_get_thread_num())];
-    b.size = 0;
-    auto flush = [&] {
-      contact::evaluate_batch(law_, b, update_history);
-      for (std::size_t q = 0; q < b.size; ++q) {
-        const std::uint32_t k = b.entry[q];
-        L.force[k] = {b.fx[q], b.fy[q], b.tor[q]};
-        L.shear[k] = {b.sx[q], b.sy[q]};
-        L.touch[k] = 1;
-        // The overlap guard without a square root: overlap > limit * min(ri, rj).
-        const double r_min = b.radi[q] + b.radj[q] - limit * std::min(b.radi[q], b.radj[q]);
-        if (b.rsq[q] < r_min * r_min) exceeded = true;
-      }
-      b.size = 0;
-    };
-    // Raw pointers, so the compiler need not reload the arrays after every
-    // store into the batch or the list.
-    const double* __restrict x = ps_.x.data();
-    const double* __restrict y = ps_.y.data();
-    const double* __restrict vx = ps_.vx.data();
-    const double* __restrict vy = ps_.vy.data();
-    const double* __restrict w = ps_.omega.data();
-    const double* __restrict rad = ps_.radius.data();
-    const double* __restrict mass = ps_.mass.data();
-    const Role* __restrict role = ps_.role.data();
-    const std::uint32_t* __restrict offset = L.offset.data();
-    const std::uint32_t* __restrict partner = L.partner.data();
-    const double* __restrict shift = L.shift.data();
-    std::uint8_t* __restrict touch = L.touch.data();
-    contact::Shear* __restrict shear = L.shear.data();
-#pragma omp for schedule(static) nowait
-    for (std::size_t i = 0; i < n; ++i) {
-      const double xi = x[i], yi = y[i], ri = rad[i];
-      const bool i_mobile = is_mobile(role[i]);
-      for (std::uint32_t k = offset[i]; k < offset[i + 1]; ++k) {
-        const std::uint32_t j = partner[k];
-        const double delx = xi - (x[j] + shift[k]);
-        const double dely = yi - y[j];
-        const double rsq = delx * delx + dely * dely;
-        const double rj = rad[j], radsum = ri + rj;
-        if (rsq >= radsum * radsum) {
-          // Apart: forget the history. The force of a non-touching entry is
-          // kept at zero, so it is written only when the contact ends.
-          if (touch[k]) {
-            touch[k] = 0;
-            shear[k] = {};
-            L.force[k] = {};
-          }
-          continue;
-        }
-        const double meff = contact::HertzHistory::effective_mass(mass[i], mass[j], i_mobile, is_mobile(role[j]));
-        b.push(k, {delx, dely, vx[i] - vx[j], vy[i] - vy[j], ri, rj, w[i], w[j], meff}, rsq, shear[k]);
-        if (b.full()) flush();
-      }
-    }
-    flush();
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t lo = n * t / nt, hi = n * (t + 1) / nt;
+    exceeded = pair_rows(lo, hi, batches_[t], update_history);
+#pragma omp barrier
+#pragma omp master
+    t_pair = Clock::now();
+    gather_rows(lo, hi, final_kick);
   }
+  profile_.pair += std::chrono::duration<double>(t_pair - t0).count();
+  profile_.gather += seconds_since(t_pair);
   overlap_exceeded_ = exceeded;
+  if (overlap_exceeded_) report_overlap();
 }
 
-void Engine::gather_pass(bool final_kick) {
-  // Per particle: its own entries, then the entries naming it as partner,
-  // then gravity, then (in a step) the second half kick.
-  const std::size_t n = ps_.size();
+bool Engine::pair_rows(std::size_t lo, std::size_t hi, contact::ContactBatch& b, bool update_history) {
+  // Over the entries of the rows, flat (short rows make loop exits costly):
+  // stage every pair into the batch, count the touching ones (forgetting the
+  // history of those that came apart), and when the batch is full run the
+  // law over it in SIMD lanes (contact/hertz_batch.hpp).
+  auto& L = list_;
+  const double limit = params_.max_overlap_fraction;
+  // Raw pointers, so the compiler need not reload the arrays after every
+  // store into the batch or the list.
+  const double* __restrict x = ps_.x.data();
+  const double* __restrict y = ps_.y.data();
+  const double* __restrict vx = ps_.vx.data();
+  const double* __restrict vy = ps_.vy.data();
+  const double* __restrict w = ps_.omega.data();
+  const double* __restrict rad = ps_.radius.data();
+  const std::uint32_t* __restrict owner = L.owner.data();
+  const std::uint32_t* __restrict partner = L.partner.data();
+  const double* __restrict shift = L.shift.data();
+  const double* __restrict meff = L.meff.data();
+  std::uint8_t* __restrict touch = L.touch.data();
+  contact::Shear* __restrict shear = L.shear.data();
+  contact::PairForce* __restrict force = L.force.data();
+  double* __restrict fx = ps_.fx.data();
+  double* __restrict fy = ps_.fy.data();
+  double* __restrict tq = ps_.torque.data();
+  bool exceeded = false;
+  auto flush = [&] {
+    contact::evaluate_batch(law_, b, update_history);
+    for (std::size_t q = 0; q < b.size; ++q) {
+      const std::uint32_t k = b.entry[q], i = owner[k];
+      force[k] = {b.fx[q], b.fy[q], b.tor[q]};
+      shear[k] = {b.sx[q], b.sy[q]};
+      touch[k] = 1;
+      fx[i] += b.fx[q];
+      fy[i] += b.fy[q];
+      tq[i] -= rad[i] * b.tor[q];
+      // The overlap guard without a square root: overlap > limit * min(ri, rj).
+      const double r_min = b.radi[q] + b.radj[q] - limit * std::min(b.radi[q], b.radj[q]);
+      exceeded |= b.rsq[q] < r_min * r_min;
+    }
+    b.size = 0;
+  };
+  for (std::size_t i = lo; i < hi; ++i) fx[i] = fy[i] = tq[i] = 0.0;
+  b.size = 0;
+  for (std::uint32_t k = L.offset[lo], end = L.offset[hi]; k < end; ++k) {
+    const std::uint32_t i = owner[k], j = partner[k];
+    const double delx = x[i] - (x[j] + shift[k]);
+    const double dely = y[i] - y[j];
+    const double rsq = delx * delx + dely * dely;
+    const double ri = rad[i], rj = rad[j], radsum = ri + rj;
+    const bool touching = !(rsq >= radsum * radsum);  // a NaN counts as touching and fails later
+    // One test of both flags: true only on the (rare) step a contact ends.
+    if (touch[k] > static_cast<std::uint8_t>(touching)) {
+      // Apart: forget the history. The force of a non-touching entry is
+      // kept at zero, so it is written only when the contact ends.
+      touch[k] = 0;
+      shear[k] = {};
+      force[k] = {};
+    }
+    b.stage(k, {delx, dely, vx[i] - vx[j], vy[i] - vy[j], ri, rj, w[i], w[j], meff[k]}, rsq, shear[k]);
+    b.size += touching;
+    if (b.full()) flush();
+  }
+  flush();
+  return exceeded;
+}
+
+void Engine::gather_rows(std::size_t lo, std::size_t hi, bool final_kick) {
+  // The reverse entries (those naming a slot of these rows as partner), flat
+  // and in entry order; then gravity and (in a step) the second half kick.
   const auto& L = list_;
   const double g = params_.gravity;
-  const std::uint32_t* __restrict offset = L.offset.data();
-  const std::uint32_t* __restrict rev_offset = L.rev_offset.data();
   const std::uint32_t* __restrict rev_entry = L.rev_entry.data();
+  const std::uint32_t* __restrict rev_owner = L.rev_owner.data();
   const contact::PairForce* __restrict force = L.force.data();
   const double* __restrict rad = ps_.radius.data();
-  double* __restrict fxs = ps_.fx.data();
-  double* __restrict fys = ps_.fy.data();
-  double* __restrict tqs = ps_.torque.data();
-#pragma omp parallel for schedule(static) if (use_threads(n))
-  for (std::size_t p = 0; p < n; ++p) {
-    double fx = 0, fy = 0, tq = 0;
-    const double r = rad[p];
-    for (std::uint32_t k = offset[p]; k < offset[p + 1]; ++k) {
-      fx += force[k].fx;
-      fy += force[k].fy;
-      tq -= r * force[k].tor;
-    }
-    for (std::uint32_t m = rev_offset[p]; m < rev_offset[p + 1]; ++m) {
-      const auto& f = force[rev_entry[m]];
-      fx -= f.fx;
-      fy -= f.fy;
-      tq -= r * f.tor;
-    }
-    fxs[p] = fx;
-    fys[p] = fy;
-    tqs[p] = tq;
-    if (is_mobile(ps_.role[p])) {
-      integrate::add_gravity(ps_, p, g);
-      if (final_kick) integrate::half_kick(ps_, kicks_, p);
-    }
+  double* __restrict fx = ps_.fx.data();
+  double* __restrict fy = ps_.fy.data();
+  double* __restrict tq = ps_.torque.data();
+  for (std::uint32_t m = L.rev_offset[lo], end = L.rev_offset[hi]; m < end; ++m) {
+    const std::uint32_t j = rev_owner[m];
+    const contact::PairForce& f = force[rev_entry[m]];
+    fx[j] -= f.fx;
+    fy[j] -= f.fy;
+    tq[j] -= rad[j] * f.tor;
   }
+  integrate::gravity_kick_block(ps_, kicks_, lo, hi, g, final_kick);
 }
 
 void Engine::report_overlap() const {

@@ -80,8 +80,11 @@ class Engine {
   void rebuild();
   void wrap_and_check();
   void compute_forces(bool update_history);
-  void pair_pass(bool update_history);
-  void gather_pass(bool final_kick);
+  // Pair forces, gravity and (in a step) the second half kick, in one
+  // parallel region; each thread owns a block of rows (slots [lo, hi)).
+  void force_pass(bool update_history, bool final_kick);
+  bool pair_rows(std::size_t lo, std::size_t hi, contact::ContactBatch& b, bool update_history);
+  void gather_rows(std::size_t lo, std::size_t hi, bool final_kick);
   [[noreturn]] void report_overlap() const;
 
   Particles ps_;

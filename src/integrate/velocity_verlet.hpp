@@ -46,6 +46,12 @@ inline void kick_drift(Particles& ps, const KickFactors& k, std::size_t i, doubl
 // Gravity along -y as LAMMPS fix gravity adds it, after the pair forces.
 inline void add_gravity(Particles& ps, std::size_t i, double g) { ps.fy[i] += ps.mass[i] * -g; }
 
+// The same over the slots [lo, hi), leaving non-mobile slots as they are:
+// the first half kick and drift; gravity then (when `kick`) the second half
+// kick. Written as selects over every slot so that they vectorise.
+void kick_drift_block(Particles& ps, const KickFactors& k, std::size_t lo, std::size_t hi, double dt);
+void gravity_kick_block(Particles& ps, const KickFactors& k, std::size_t lo, std::size_t hi, double g, bool kick);
+
 // Whole-store versions (used by tests and tools; the engine fuses them).
 void initial_integrate(Particles& ps, const VerletParams& p);
 void final_integrate(Particles& ps, const VerletParams& p);

@@ -115,8 +115,10 @@ void NeighborBuilder::build(const Particles& ps, VerletList& list) {
   }
   std::partial_sum(list.offset.begin(), list.offset.end(), list.offset.begin());
   const std::size_t m = list.offset[n];
+  list.owner.resize(m);
   list.partner.resize(m);
   list.shift.resize(m);
+  list.meff.resize(m);
 #pragma omp parallel for schedule(static) if (use_threads(n))
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t k = list.offset[i];
@@ -131,6 +133,12 @@ void NeighborBuilder::build(const Particles& ps, VerletList& list) {
         std::swap(list.partner[b - 1], list.partner[b]);
         std::swap(list.shift[b - 1], list.shift[b]);
       }
+    const bool i_mobile = is_mobile(ps.role[i]);
+    for (std::uint32_t e = list.offset[i]; e < list.offset[i + 1]; ++e) {
+      const std::uint32_t j = list.partner[e];
+      list.owner[e] = static_cast<std::uint32_t>(i);
+      list.meff[e] = contact::HertzHistory::effective_mass(ps.mass[i], ps.mass[j], i_mobile, is_mobile(ps.role[j]));
+    }
   }
   list.shear.assign(m, contact::Shear{});
   list.touch.assign(m, 0);
@@ -143,6 +151,9 @@ void NeighborBuilder::build(const Particles& ps, VerletList& list) {
   list.rev_entry.resize(m);
   counts_.assign(list.rev_offset.begin(), list.rev_offset.end() - 1);
   for (std::size_t k = 0; k < m; ++k) list.rev_entry[counts_[list.partner[k]]++] = static_cast<std::uint32_t>(k);
+  list.rev_owner.resize(m);
+  for (std::size_t j = 0; j < n; ++j)
+    for (std::uint32_t r = list.rev_offset[j]; r < list.rev_offset[j + 1]; ++r) list.rev_owner[r] = static_cast<std::uint32_t>(j);
 }
 
 void HistoryCarry::save(const Particles& ps, const VerletList& list) {

@@ -17,7 +17,11 @@ namespace dragdem::neighbor {
 struct VerletList {
   // Entries of slot i are [offset[i], offset[i+1]).
   std::vector<std::uint32_t> offset;
+  std::vector<std::uint32_t> owner;  // the slot i whose row holds entry k
   std::vector<std::uint32_t> partner;
+  // The pair's effective mass (contact::HertzHistory::effective_mass), fixed
+  // between builds, so the force pass need not divide per contact per step.
+  std::vector<double> meff;
   // Added to x[partner] to get the periodic image nearest the owner. Fixed
   // between builds because positions are wrapped into the box only at builds.
   std::vector<double> shift;
@@ -27,6 +31,7 @@ struct VerletList {
   // Entries in which slot j is the partner: rev_entry[rev_offset[j]..rev_offset[j+1]).
   std::vector<std::uint32_t> rev_offset;
   std::vector<std::uint32_t> rev_entry;
+  std::vector<std::uint32_t> rev_owner;  // the partner slot j of rev_entry[m]
 
   std::size_t entries() const { return partner.size(); }
   std::size_t touching() const;
