@@ -1,6 +1,7 @@
 #include "io/checkpoint.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <type_traits>
 #include <zlib.h>
@@ -52,8 +53,13 @@ class Reader {
     const auto n = get<std::uint64_t>();
     if (n != expected)
       throw Error(fmt::format("checkpoint '{}' is corrupt: an array has {} entries, expected {}", name_, n, expected));
+    // The bytes must be there before anything is allocated (and n * sizeof(T)
+    // must not wrap around).
+    if (n > remaining() / sizeof(T))
+      throw Error(fmt::format("checkpoint '{}' is truncated or corrupt (payload ends early: an array of {} entries, {} "
+                              "bytes left)",
+                              name_, n, remaining()));
     std::vector<T> v(n);
-    need(n * sizeof(T));
     if (n > 0) std::memcpy(v.data(), p_ + pos_, n * sizeof(T));  // an empty vector's data() may be null
     pos_ += n * sizeof(T);
     return v;
@@ -67,10 +73,10 @@ class Reader {
   }
   std::size_t remaining() const { return n_ - pos_; }
 
- private:
   void need(std::size_t k) const {
     if (k > n_ - pos_) throw Error(fmt::format("checkpoint '{}' is truncated or corrupt (payload ends early)", name_));
   }
+ private:
   const char* p_;
   std::size_t n_, pos_ = 0;
   const std::string& name_;
@@ -85,6 +91,47 @@ std::uint32_t crc(const char* p, std::size_t n) {
     n -= chunk;
   }
   return static_cast<std::uint32_t>(c);
+}
+
+// The values a checkpoint with a valid checksum may still get wrong (a bug in
+// a writer, or an edited file): each is refused with the field's name.
+void validate(const Checkpoint& c, const std::string& name) {
+  auto corrupt = [&](const std::string& what) {
+    return Error(fmt::format("checkpoint '{}' is corrupt: {}", name, what));
+  };
+  auto positive = [&](const char* field, double v) {
+    if (!(v > 0) || !std::isfinite(v))
+      throw corrupt(fmt::format("{} = {}: expected a positive finite number", field, v));
+  };
+  positive("dt", c.dt);
+  positive("box width", c.box_width);
+  const Particles& ps = c.particles;
+  auto per_particle = [&](const char* field, const std::vector<double>& v, bool must_be_positive) {
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v[i]) || (must_be_positive && !(v[i] > 0)))
+        throw corrupt(fmt::format("{} of particle id {} (slot {}) = {}: expected a {}finite number", field, ps.id[i], i,
+                                  v[i], must_be_positive ? "positive " : ""));
+  };
+  per_particle("radius", ps.radius, true);
+  per_particle("mass", ps.mass, true);
+  per_particle("x", ps.x, false);
+  per_particle("y", ps.y, false);
+  per_particle("vx", ps.vx, false);
+  per_particle("vy", ps.vy, false);
+  per_particle("omega", ps.omega, false);
+  per_particle("fx", ps.fx, false);
+  per_particle("fy", ps.fy, false);
+  per_particle("torque", ps.torque, false);
+  per_particle("ref_x", ps.ref_x, false);
+  per_particle("ref_y", ps.ref_y, false);
+  per_particle("x at the last neighbour build", c.x_build, false);
+  per_particle("y at the last neighbour build", c.y_build, false);
+  if (!std::isfinite(c.motion.vx) || !std::isfinite(c.motion.vy))
+    throw corrupt(fmt::format("intruder velocity = ({}, {}): expected finite numbers", c.motion.vx, c.motion.vy));
+  for (std::size_t k = 0; k < c.contacts.size(); ++k)
+    if (!std::isfinite(c.contacts[k].s.x) || !std::isfinite(c.contacts[k].s.y))
+      throw corrupt(fmt::format("shear history of contact {} = ({}, {}): expected finite numbers", k,
+                                c.contacts[k].s.x, c.contacts[k].s.y));
 }
 
 }  // namespace
@@ -151,6 +198,9 @@ Checkpoint decode_checkpoint(const std::string& bytes, const std::string& name) 
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("checkpoint '{}' has unreadable metadata: {}", name, e.what()));
   }
+  if (!c.meta.is_object())
+    throw Error(fmt::format("checkpoint '{}' is corrupt: its metadata is a JSON {}, expected a JSON object", name,
+                            c.meta.type_name()));
   c.step = r.get<std::int64_t>();
   c.dt = r.get<double>();
   c.box_width = r.get<double>();
@@ -172,7 +222,8 @@ Checkpoint decode_checkpoint(const std::string& bytes, const std::string& name) 
   c.motion.vy = r.get<double>();
   c.motion.step_origin = r.get<std::int64_t>();
   const auto m = r.get<std::uint64_t>();
-  if (m > payload) throw Error(fmt::format("checkpoint '{}' is corrupt: {} contacts", name, m));
+  if (m > r.remaining() / sizeof(neighbor::HistoryCarry::Saved))
+    throw Error(fmt::format("checkpoint '{}' is corrupt: {} contacts in {} remaining bytes", name, m, r.remaining()));
   c.contacts.resize(m);
   for (auto& s : c.contacts) s = r.get<neighbor::HistoryCarry::Saved>();
   if (r.remaining() != 0) throw Error(fmt::format("checkpoint '{}' is corrupt: {} unread bytes", name, r.remaining()));
@@ -181,6 +232,7 @@ Checkpoint decode_checkpoint(const std::string& bytes, const std::string& name) 
   } catch (const Error& e) {
     throw Error(fmt::format("checkpoint '{}' is corrupt: {}", name, e.what()));
   }
+  validate(c, name);
   return c;
 }
 

@@ -7,6 +7,14 @@
 //
 // Layout: "DRAGDEM\0" | u32 version | u32 flags (0) | u64 payload bytes |
 // payload | u32 crc32(payload). Little-endian, as the machines we run on.
+//
+// decode_checkpoint refuses, with a dragdem::Error naming the file and the
+// field, anything it cannot use: a wrong signature, version or flags, a
+// truncated or padded file, a checksum mismatch, metadata that is not a JSON
+// object, counts the payload cannot hold, arrays of different lengths, ids
+// that are not a permutation, unknown roles, a dt, box width, radius or mass
+// that is not positive and finite, and any non-finite position, velocity,
+// force or shear history.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -22,7 +30,7 @@ namespace dragdem::io {
 inline constexpr std::uint32_t kCheckpointVersion = 1;
 
 struct Checkpoint {
-  nlohmann::json meta;  // scene description: kind, intruder, bed surface, ...
+  nlohmann::json meta = nlohmann::json::object();  // scene description: kind, intruder, bed surface, ...
   std::int64_t step = 0;
   double dt = 0;
   double box_width = 0;

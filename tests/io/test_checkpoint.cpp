@@ -7,12 +7,16 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <new>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -216,8 +220,12 @@ TEST(Checkpoint, RoundTripPreservesEveryFieldBitForBit) {
 }
 
 TEST(Checkpoint, RoundTripOfAnEmptyState) {
+  // No particles and no contacts (every array empty); dt and the box width
+  // must still be usable.
   Checkpoint c;
   c.meta = nlohmann::json::object();
+  c.dt = 1e-4;
+  c.box_width = 1;
   const auto back = decode_checkpoint(encode_checkpoint(c), kName);
   expect_identical(c, back);
 }
@@ -512,5 +520,226 @@ TEST(CheckpointDecode, ResealedBitFlipsNeverCrash) {
   EXPECT_GT(accepted, 0);  // flips inside plain doubles are content, not structure
 }
 
+
+// ------------------------------------------------- values the decoder refuses
+// Each payload below is edited byte by byte and re-sealed with a valid CRC,
+// so only the decoder's own checks stand between it and the engine.
+
+// Replaces the metadata string of payload `p` by `text`.
+std::string with_metadata(const std::string& p, const std::string& text) {
+  const auto len = static_cast<std::size_t>(read_at<std::uint64_t>(p, 0));
+  std::string out(8, '\0');
+  write_at<std::uint64_t>(out, 0, text.size());
+  return out + text + p.substr(8 + len);
+}
+
+TEST(CheckpointDecode, RejectsMetadataThatIsNotAJsonObject) {
+  const std::string good = encode_checkpoint(sample());
+  const std::string p = payload_of(good);
+  // The control: the same edit with an object is accepted.
+  EXPECT_EQ(decode_checkpoint(reseal(with_metadata(p, R"({"kind": "bed"})"), good), kName).meta["kind"], "bed");
+  for (const auto& [text, type] : std::vector<std::pair<std::string, std::string>>{
+           {"[1, 2]", "array"}, {"null", "null"}, {"3.5", "number"}, {R"("bed")", "string"}, {"true", "boolean"}}) {
+    SCOPED_TRACE("metadata " + text);
+    const auto msg = decode_error(reseal(with_metadata(p, text), good));
+    EXPECT_THAT(msg, HasSubstr(kName));
+    EXPECT_THAT(msg, HasSubstr("metadata is a JSON " + type + ", expected a JSON object"));
+  }
+}
+
+TEST(CheckpointDecode, ADefaultCheckpointHasObjectMetadata) {
+  // Writers that never touch meta (tests, tools) must still produce a
+  // checkpoint the decoder accepts.
+  Checkpoint c;
+  c.dt = 1e-4;
+  c.box_width = 2;
+  EXPECT_TRUE(c.meta.is_object());
+  EXPECT_TRUE(decode_checkpoint(encode_checkpoint(c), kName).meta.is_object());
+}
+
+// The largest single operator new of the code between start() and stop():
+// tells whether the decoder allocated an array before checking that the
+// payload holds it.
+struct AllocationWatch {
+  static inline std::atomic<bool> on{false};
+  static inline std::atomic<std::size_t> largest{0};
+  static void start() {
+    largest = 0;
+    on = true;
+  }
+  static std::size_t stop() {
+    on = false;
+    return largest;
+  }
+};
+
+TEST(CheckpointDecode, ACountTheRemainingBytesCannotHoldIsRefusedBeforeAllocating) {
+  const Checkpoint c = sample();
+  const std::string good = encode_checkpoint(c);
+  const std::string p0 = payload_of(good);
+  const auto m = map_payload(p0, c.particles.size());
+  // Counts no larger than the payload (so they pass the plain size check)
+  // whose arrays do not fit in what is left of it: the particle count with
+  // the first array's own count (x) set to agree with it, and the contact
+  // count.
+  struct Edit {
+    const char* what;
+    std::vector<std::size_t> at;
+    std::uint64_t count;
+  };
+  for (const Edit& e : {Edit{"particle count", {m.n, m.n + 8}, p0.size() - 8},
+                        Edit{"contact count", {m.contacts_count}, p0.size() - 8}}) {
+    SCOPED_TRACE(std::string(e.what) + " " + std::to_string(e.count));
+    std::string p = p0;
+    for (std::size_t at : e.at) write_at<std::uint64_t>(p, at, e.count);
+    const std::string bad = reseal(p, good);
+    AllocationWatch::start();
+    const auto msg = decode_error(bad);
+    const std::size_t largest = AllocationWatch::stop();
+    EXPECT_THAT(msg, HasSubstr(kName));
+    EXPECT_THAT(msg, AnyOf(HasSubstr("truncated"), HasSubstr("corrupt")));
+    EXPECT_THAT(msg, HasSubstr(std::to_string(e.count)));
+    // Allocating the array first would take 8 (doubles) or 24 (contacts)
+    // bytes per entry, several times the whole payload.
+    EXPECT_LT(largest, p0.size()) << msg;
+  }
+}
+
+// Payload offset of double `slot` of the per-particle array `field`
+// (0 x, 1 y, 2 vx, 3 vy, 4 omega, 5 fx, 6 fy, 7 torque, 8 radius, 9 mass,
+// 10 ref_x, 11 ref_y, 12 x_build, 13 y_build).
+std::size_t particle_double_at(const std::string& p, std::size_t n_particles, int field, std::size_t slot) {
+  return map_payload(p, n_particles).n + 8 + static_cast<std::size_t>(field) * (8 + 8 * n_particles) + 8 + 8 * slot;
+}
+
+std::string fmt_value(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+const double kInf = std::numeric_limits<double>::infinity();
+
+TEST(CheckpointDecode, RejectsADtOrBoxWidthThatIsNotPositiveAndFinite) {
+  const Checkpoint c = sample();
+  const std::string good = encode_checkpoint(c);
+  const std::string p0 = payload_of(good);
+  const std::size_t step_at = map_payload(p0, c.particles.size()).n - 24;
+  ASSERT_EQ(read_at<std::int64_t>(p0, step_at), c.step);
+  for (const auto& [field, at] : {std::pair<std::string, std::size_t>{"dt", step_at + 8},
+                                  std::pair<std::string, std::size_t>{"box width", step_at + 16}}) {
+    for (double v : {0.0, -0.0, -1e-4, kNaN, kInf, -kInf}) {
+      SCOPED_TRACE(field + " = " + fmt_value(v));
+      std::string p = p0;
+      write_at<double>(p, at, v);
+      const auto msg = decode_error(reseal(p, good));
+      EXPECT_THAT(msg, HasSubstr(kName));
+      EXPECT_THAT(msg, HasSubstr("corrupt: " + field + " = "));
+      EXPECT_THAT(msg, HasSubstr("expected a positive finite number"));
+      if (std::isnan(v) || std::isinf(v)) {
+        EXPECT_THAT(msg, HasSubstr(field + " = " + fmt_value(v)));
+      }
+    }
+    // The control: another positive value is accepted.
+    std::string p = p0;
+    write_at<double>(p, at, 0.25);
+    EXPECT_NO_THROW(decode_checkpoint(reseal(p, good), kName)) << field;
+  }
+}
+
+TEST(CheckpointDecode, RejectsARadiusOrMassThatIsNotPositiveAndFinite) {
+  const Checkpoint c = sample();
+  const std::string good = encode_checkpoint(c);
+  const std::string p0 = payload_of(good);
+  const std::size_t n = c.particles.size();
+  for (const auto& [field, index] : {std::pair<std::string, int>{"radius", 8}, std::pair<std::string, int>{"mass", 9}}) {
+    for (std::size_t slot : {std::size_t{0}, n - 1}) {
+      const std::size_t at = particle_double_at(p0, n, index, slot);
+      ASSERT_EQ(read_at<double>(p0, at), index == 8 ? c.particles.radius[slot] : c.particles.mass[slot]);
+      for (double v : {0.0, -0.5, kNaN, kInf}) {
+        SCOPED_TRACE(field + " of slot " + std::to_string(slot) + " = " + fmt_value(v));
+        std::string p = p0;
+        write_at<double>(p, at, v);
+        const auto msg = decode_error(reseal(p, good));
+        EXPECT_THAT(msg, HasSubstr(kName));
+        EXPECT_THAT(msg, HasSubstr("corrupt: " + field + " of particle id " + std::to_string(c.particles.id[slot]) +
+                                   " (slot " + std::to_string(slot) + ") = " + fmt_value(v)));
+        EXPECT_THAT(msg, HasSubstr("expected a positive finite number"));
+      }
+    }
+  }
+}
+
+TEST(CheckpointDecode, RejectsANonFinitePositionOrVelocity) {
+  const Checkpoint c = sample();
+  const std::string good = encode_checkpoint(c);
+  const std::string p0 = payload_of(good);
+  const std::size_t n = c.particles.size();
+  const std::vector<std::pair<std::string, int>> fields = {
+      {"x", 0},   {"y", 1},      {"vx", 2},    {"vy", 3},    {"omega", 4},
+      {"fx", 5},  {"torque", 7}, {"ref_y", 11}, {"x at the last neighbour build", 12}};
+  for (const auto& [field, index] : fields) {
+    const std::size_t slot = 2;
+    const std::size_t at = particle_double_at(p0, n, index, slot);
+    for (double v : {kNaN, -kNaN, kInf, -kInf}) {
+      SCOPED_TRACE(field + " = " + fmt_value(v));
+      std::string p = p0;
+      write_at<double>(p, at, v);
+      const auto msg = decode_error(reseal(p, good));
+      EXPECT_THAT(msg, HasSubstr(kName));
+      EXPECT_THAT(msg, HasSubstr("corrupt: " + field + " of particle id " + std::to_string(c.particles.id[slot]) +
+                                 " (slot 2) = "));
+      EXPECT_THAT(msg, HasSubstr("expected a finite number"));
+    }
+    // The control: a negative finite value is content, not corruption.
+    std::string p = p0;
+    write_at<double>(p, at, -3.5);
+    EXPECT_NO_THROW(decode_checkpoint(reseal(p, good), kName)) << field;
+  }
+}
+
+TEST(CheckpointDecode, RejectsANonFiniteIntruderVelocityOrShearHistory) {
+  const Checkpoint c = sample();
+  const std::string good = encode_checkpoint(c);
+  const std::string p0 = payload_of(good);
+  const auto m = map_payload(p0, c.particles.size());
+  const std::size_t motion_at = m.contacts_count - 24;
+  ASSERT_EQ(read_at<double>(p0, motion_at), c.motion.vx);
+  const std::size_t shear_at = m.contacts_count + 8 + 24 * 1 + 8;  // contact 1, s.x
+  ASSERT_EQ(read_at<double>(p0, shear_at + 8), c.contacts[1].s.y);
+  for (const auto& [what, at] : {std::pair<std::string, std::size_t>{"intruder velocity", motion_at + 8},
+                                 std::pair<std::string, std::size_t>{"shear history of contact 1", shear_at}}) {
+    SCOPED_TRACE(what);
+    std::string p = p0;
+    write_at<double>(p, at, kNaN);
+    const auto msg = decode_error(reseal(p, good));
+    EXPECT_THAT(msg, HasSubstr(kName));
+    EXPECT_THAT(msg, HasSubstr("corrupt: " + what + " = "));
+    EXPECT_THAT(msg, HasSubstr("nan"));
+  }
+}
+
 }  // namespace
 }  // namespace dragdem::io
+
+// Replaces the global operator new of this test program so that
+// AllocationWatch can see the size of every allocation (it forwards to
+// malloc, as the default one does). Not inlined, so that the compiler does
+// not see a free() of memory from operator new.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+[[gnu::noinline]] void* operator new(std::size_t size) {
+  if (dragdem::io::AllocationWatch::on.load(std::memory_order_relaxed)) {
+    std::size_t seen = dragdem::io::AllocationWatch::largest.load(std::memory_order_relaxed);
+    while (size > seen && !dragdem::io::AllocationWatch::largest.compare_exchange_weak(seen, size)) {
+    }
+  }
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
