@@ -253,13 +253,16 @@ int main(int argc, char** argv) {
       fmt::print("{}", config::to_toml(load(show_opts)));
     }
   } catch (const run::Interrupted& e) {
-    fmt::print(stderr, "dragdem: {}\n", e.what());
+    // std::fputs, not fmt::print: when stderr cannot be written either (a
+    // full disk under a redirected stderr), fmt::print would throw from here
+    // and turn the exit code into an abort.
+    std::fputs(fmt::format("dragdem: {}\n", e.what()).c_str(), stderr);
     return 130;
   } catch (const SimulationError& e) {
-    fmt::print(stderr, "dragdem: simulation stopped: {}\n", e.what());
+    std::fputs(fmt::format("dragdem: simulation stopped: {}\n", e.what()).c_str(), stderr);
     return 2;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "dragdem: error: {}\n", e.what());
+    std::fputs(fmt::format("dragdem: error: {}\n", e.what()).c_str(), stderr);
     return 1;
   }
   return 0;

@@ -317,6 +317,16 @@ void OutputFile::close() {
   }
 }
 
+void OutputFile::rename_to(const std::filesystem::path& target) {
+  if (!is_open()) throw Error(fmt::format("cannot rename '{}': file is closed", path_.string()));
+  flush();
+  if (::rename(path_.c_str(), target.c_str()) != 0) {
+    const int err = errno;
+    throw Error(fmt::format("cannot rename '{}' to '{}': {}", path_.string(), target.string(), errno_text(err)));
+  }
+  path_ = target;
+}
+
 void OutputFile::close_quietly() noexcept {
   try {
     drain();

@@ -56,6 +56,10 @@ class OutputFile {
   void write(std::string_view bytes);
   void flush();
   void close();
+  // Flushes, renames the file to `target` (replacing it atomically; the same
+  // file system) and goes on writing under that name: a file's new content
+  // can be built beside it and swapped in only once it is complete.
+  void rename_to(const std::filesystem::path& target);
 
   bool is_open() const { return fd_ >= 0 || gz_ != nullptr; }
   const std::filesystem::path& path() const { return path_; }

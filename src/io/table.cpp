@@ -83,6 +83,13 @@ void TableWriter::flush() { out_.flush(); }
 
 void TableWriter::close() { out_.close(); }
 
+void TableWriter::rename_to(const std::filesystem::path& path) {
+  if (has_gz_extension(path) != has_gz_extension(out_.path()))
+    throw Error(fmt::format("table '{}': cannot rename it to '{}': one name ends in .gz, the other does not",
+                            out_.path().string(), path.string()));
+  out_.rename_to(path);
+}
+
 bool Table::has_column(std::string_view name) const {
   return std::find(columns.begin(), columns.end(), name) != columns.end();
 }

@@ -38,6 +38,10 @@ class TableWriter {
   void flush();
   // Flushes and closes; throws on any write error. Further row() throws.
   void close();
+  // Flushes and renames the table to `path` (OutputFile::rename_to); the
+  // rows that follow go there. `path` must end in .gz exactly when the
+  // table is compressed.
+  void rename_to(const std::filesystem::path& path);
 
   const std::filesystem::path& path() const { return out_.path(); }
   const std::vector<std::string>& columns() const { return columns_; }

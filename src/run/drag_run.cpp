@@ -432,13 +432,31 @@ void open_outputs(Drag& d, std::int64_t keep_rows) {
     throw Error(fmt::format("{}: has {} rows but the checkpoint saw {}: the outputs do not belong to this checkpoint",
                             d.series_path().string(), old->rows(), keep_rows));
   const bool gz = io::has_gz_extension(d.series_path());
-  d.rec.series = std::make_unique<io::TableWriter>(d.series_path(), kSeriesColumns, gz, 10);
-  if (old)
-    for (std::int64_t r = 0; r < keep_rows; ++r) {
-      std::vector<double> row;
-      for (const auto& col : old->data) row.push_back(col[static_cast<std::size_t>(r)]);
-      d.rec.series->row(row);
+  if (!old) {
+    d.rec.series = std::make_unique<io::TableWriter>(d.series_path(), kSeriesColumns, gz, 10);
+  } else {
+    // The kept rows go to a new file beside the old one, which replaces it
+    // only once they are all written: a resume that fails here (disk full, a
+    // file size limit, no permission) leaves the series as it was, and the
+    // run can be resumed again.
+    const fs::path tmp = d.dir / (".resume-" + d.series_path().filename().string());
+    try {
+      auto w = std::make_unique<io::TableWriter>(tmp, kSeriesColumns, gz, 10);
+      for (std::int64_t r = 0; r < keep_rows; ++r) {
+        std::vector<double> row;
+        for (const auto& col : old->data) row.push_back(col[static_cast<std::size_t>(r)]);
+        w->row(row);
+      }
+      w->rename_to(d.series_path());
+      d.rec.series = std::move(w);
+    } catch (const Error& e) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw Error(fmt::format("{}: cannot rewrite its first {} rows for the resume ({}); the checkpoint and the "
+                              "outputs are unchanged",
+                              d.series_path().string(), keep_rows, e.what()));
     }
+  }
   if (d.c.output.dump_every > 0) d.dump = std::make_unique<io::DumpWriter>(d.dir / "dump.lammpstrj");
 }
 
