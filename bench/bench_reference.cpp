@@ -6,6 +6,7 @@
 #include <omp.h>
 
 #include <chrono>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "fmt/format.h"
 #include "io/checkpoint.hpp"
 #include "run/drag_run.hpp"
+#include "scene/tile.hpp"
 
 using namespace dragdem;
 
@@ -31,6 +33,9 @@ int main(int argc, char** argv) {
   app.add_option("--depth", depth, "intruder depth h (the reference: 30)");
   app.add_option("--threads", threads, "thread counts to time");
   app.add_option("--cache", cache, "where the prepared bed is kept");
+  int tiles = 1;
+  app.add_option("--tiles", tiles, "side-by-side copies of the bed, each with its intruder (scene/tile.hpp)")
+      ->check(CLI::Range(1, 1000));
   CLI11_PARSE(app, argc, argv);
 
   config::Config c;
@@ -43,7 +48,15 @@ int main(int argc, char** argv) {
   c.intruder.depth = depth;
   c.intruder.velocity = 2.0;
   std::string origin;
-  const auto bed = run::obtain_bed(c, {}, origin);
+  auto bed = run::obtain_bed(c, {}, origin);
+  if (tiles > 1) {
+    // Kept beside the bed, so compare-lammps can export the same tiled bed.
+    const std::string stem = std::filesystem::path(origin.substr(0, origin.find(' '))).stem().string();
+    const auto path = std::filesystem::path(cache) / fmt::format("{}-x{}.ckpt", stem, tiles);
+    bed = scene::tile_x(bed, tiles);
+    io::write_checkpoint(path, bed);
+    origin = fmt::format("{} ({} copies of the reference bed)", path.string(), tiles);
+  }
   const auto ts = run::choose_time_step(c, c.intruder.velocity + c.time.impact_margin);
   const std::size_t n_grains = bed.particles.count(Role::Grain);
   fmt::print("reference system: {} grains + {} wall + {} intruder disks, box {} d, S3 at h = {:.1f}, mu = 0.1, v = 2, "
