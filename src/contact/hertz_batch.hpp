@@ -26,26 +26,26 @@ struct ContactBatch {
   double fx[kCapacity], fy[kCapacity], tor[kCapacity];
 
   bool full() const { return size == kCapacity; }
-  // Writes a candidate pair into the next free slot without taking it; the
-  // caller then adds 1 to size when the pair touches. Staging every pair
-  // and counting only the touching ones avoids a hard-to-predict branch.
-  void stage(std::uint32_t k, const PairInput& in, double r2, Shear s) {
-    entry[size] = k;
-    delx[size] = in.delx;
-    dely[size] = in.dely;
-    rsq[size] = r2;
-    vrx[size] = in.vrx;
-    vry[size] = in.vry;
-    radi[size] = in.radi;
-    radj[size] = in.radj;
-    wi[size] = in.wi;
-    wj[size] = in.wj;
-    meff[size] = in.meff;
-    sx[size] = s.x;
-    sy[size] = s.y;
+  // Writes a candidate pair into slot q (the next free one) without taking
+  // it; the caller counts it into size when the pair touches. Staging every
+  // pair and counting only the touching ones avoids a hard-to-predict branch.
+  void stage(std::size_t q, std::uint32_t k, const PairInput& in, double r2, Shear s) {
+    entry[q] = k;
+    delx[q] = in.delx;
+    dely[q] = in.dely;
+    rsq[q] = r2;
+    vrx[q] = in.vrx;
+    vry[q] = in.vry;
+    radi[q] = in.radi;
+    radj[q] = in.radj;
+    wi[q] = in.wi;
+    wj[q] = in.wj;
+    meff[q] = in.meff;
+    sx[q] = s.x;
+    sy[q] = s.y;
   }
   void push(std::uint32_t k, const PairInput& in, double r2, Shear s) {
-    stage(k, in, r2, s);
+    stage(size, k, in, r2, s);
     ++size;
   }
 };

@@ -194,51 +194,20 @@ void Engine::force_pass(bool update_history, bool final_kick) {
   if (overlap_exceeded_) report_overlap();
 }
 
-bool Engine::pair_rows(std::size_t lo, std::size_t hi, contact::ContactBatch& b, bool update_history) {
-  // Over the entries of the rows, flat (short rows make loop exits costly):
-  // stage every pair into the batch, count the touching ones (forgetting the
-  // history of those that came apart), and when the batch is full run the
-  // law over it in SIMD lanes (contact/hertz_batch.hpp).
-  auto& L = list_;
-  const double limit = params_.max_overlap_fraction;
-  // Raw pointers, so the compiler need not reload the arrays after every
-  // store into the batch or the list.
-  const double* __restrict x = ps_.x.data();
-  const double* __restrict y = ps_.y.data();
-  const double* __restrict vx = ps_.vx.data();
-  const double* __restrict vy = ps_.vy.data();
-  const double* __restrict w = ps_.omega.data();
-  const double* __restrict rad = ps_.radius.data();
-  const std::uint32_t* __restrict owner = L.owner.data();
-  const std::uint32_t* __restrict partner = L.partner.data();
-  const double* __restrict shift = L.shift.data();
-  const double* __restrict meff = L.meff.data();
-  std::uint8_t* __restrict touch = L.touch.data();
-  contact::Shear* __restrict shear = L.shear.data();
-  contact::PairForce* __restrict force = L.force.data();
-  double* __restrict fx = ps_.fx.data();
-  double* __restrict fy = ps_.fy.data();
-  double* __restrict tq = ps_.torque.data();
-  bool exceeded = false;
-  auto flush = [&] {
-    contact::evaluate_batch(law_, b, update_history);
-    for (std::size_t q = 0; q < b.size; ++q) {
-      const std::uint32_t k = b.entry[q], i = owner[k];
-      force[k] = {b.fx[q], b.fy[q], b.tor[q]};
-      shear[k] = {b.sx[q], b.sy[q]};
-      touch[k] = 1;
-      fx[i] += b.fx[q];
-      fy[i] += b.fy[q];
-      tq[i] -= rad[i] * b.tor[q];
-      // The overlap guard without a square root: overlap > limit * min(ri, rj).
-      const double r_min = b.radi[q] + b.radj[q] - limit * std::min(b.radi[q], b.radj[q]);
-      exceeded |= b.rsq[q] < r_min * r_min;
-    }
-    b.size = 0;
-  };
-  for (std::size_t i = lo; i < hi; ++i) fx[i] = fy[i] = tq[i] = 0.0;
-  b.size = 0;
-  for (std::uint32_t k = L.offset[lo], end = L.offset[hi]; k < end; ++k) {
+namespace {
+
+// Stages the entries [k0, k1) (at most a batch) into b and counts the
+// touching ones; forgets the history of pairs that came apart. A loop with
+// no call in it, over restrict parameters (GCC trusts those, not restrict
+// locals), so the compiler keeps everything in registers.
+void stage_entries(const double* __restrict x, const double* __restrict y, const double* __restrict vx,
+                   const double* __restrict vy, const double* __restrict w, const double* __restrict rad,
+                   const std::uint32_t* __restrict owner, const std::uint32_t* __restrict partner,
+                   const double* __restrict shift, const double* __restrict meff, std::uint8_t* __restrict touch,
+                   contact::Shear* __restrict shear, contact::PairForce* __restrict force, std::uint32_t k0,
+                   std::uint32_t k1, contact::ContactBatch& b) {
+  std::size_t size = 0;
+  for (std::uint32_t k = k0; k < k1; ++k) {
     const std::uint32_t i = owner[k], j = partner[k];
     const double delx = x[i] - (x[j] + shift[k]);
     const double dely = y[i] - y[j];
@@ -253,11 +222,51 @@ bool Engine::pair_rows(std::size_t lo, std::size_t hi, contact::ContactBatch& b,
       shear[k] = {};
       force[k] = {};
     }
-    b.stage(k, {delx, dely, vx[i] - vx[j], vy[i] - vy[j], ri, rj, w[i], w[j], meff[k]}, rsq, shear[k]);
-    b.size += touching;
-    if (b.full()) flush();
+    b.stage(size, k, {delx, dely, vx[i] - vx[j], vy[i] - vy[j], ri, rj, w[i], w[j], meff[k]}, rsq, shear[k]);
+    size += touching;
   }
-  flush();
+  b.size = size;
+}
+
+}  // namespace
+
+bool Engine::pair_rows(std::size_t lo, std::size_t hi, contact::ContactBatch& b, bool update_history) {
+  // Over the entries of the rows, flat (short rows make loop exits costly),
+  // a batch-sized chunk at a time: stage every pair, count the touching
+  // ones, run the law over them in SIMD lanes (contact/hertz_batch.hpp),
+  // store the results and add each force to its owner's sum.
+  auto& L = list_;
+  const double limit = params_.max_overlap_fraction;
+  const std::uint32_t* __restrict owner = L.owner.data();
+  std::uint8_t* __restrict touch = L.touch.data();
+  contact::Shear* __restrict shear = L.shear.data();
+  contact::PairForce* __restrict force = L.force.data();
+  const double* __restrict rad = ps_.radius.data();
+  double* __restrict fx = ps_.fx.data();
+  double* __restrict fy = ps_.fy.data();
+  double* __restrict tq = ps_.torque.data();
+  for (std::size_t i = lo; i < hi; ++i) fx[i] = fy[i] = tq[i] = 0.0;
+  bool exceeded = false;
+  const std::uint32_t end = L.offset[hi];
+  for (std::uint32_t k0 = L.offset[lo]; k0 < end; k0 += contact::ContactBatch::kCapacity) {
+    const std::uint32_t k1 = std::min<std::uint32_t>(end, k0 + contact::ContactBatch::kCapacity);
+    stage_entries(ps_.x.data(), ps_.y.data(), ps_.vx.data(), ps_.vy.data(), ps_.omega.data(), rad, owner,
+                  L.partner.data(), L.shift.data(), L.meff.data(), touch, shear, force, k0, k1, b);
+    contact::evaluate_batch(law_, b, update_history);
+    for (std::size_t q = 0; q < b.size; ++q) {
+      const std::uint32_t k = b.entry[q], i = owner[k];
+      force[k] = {b.fx[q], b.fy[q], b.tor[q]};
+      shear[k] = {b.sx[q], b.sy[q]};
+      touch[k] = 1;
+      fx[i] += b.fx[q];
+      fy[i] += b.fy[q];
+      tq[i] -= rad[i] * b.tor[q];
+      // The overlap guard without a square root: overlap > limit * min(ri, rj).
+      const double r_min = b.radi[q] + b.radj[q] - limit * std::min(b.radi[q], b.radj[q]);
+      exceeded |= b.rsq[q] < r_min * r_min;
+    }
+  }
+  b.size = 0;
   return exceeded;
 }
 
