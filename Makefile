@@ -2,6 +2,7 @@
 #   make demo   install missing Debian packages, build (Release), run examples/demo.toml
 #   make test   install missing Debian packages, build, run the whole test suite
 #   make test-asan  the test suite under AddressSanitizer + UndefinedBehaviorSanitizer
+#   make check  what CI runs (.ci/run): make test, then make test-asan
 #   make bench  build and run the benchmark of the reference system
 JOBS ?= $(shell nproc)
 SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
@@ -9,7 +10,7 @@ SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 DEBS := cmake make g++ pkg-config libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev \
         zlib1g-dev libsqlite3-dev libcairo2-dev libgtest-dev libbenchmark-dev python3 python3-matplotlib
 
-.PHONY: deps build demo test test-asan bench clean
+.PHONY: deps build demo test test-asan check bench clean
 
 deps:
 	@missing=$$(for p in $(DEBS); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done); \
@@ -33,6 +34,11 @@ test-asan: deps
 	cmake --preset asan >/dev/null
 	cmake --build --preset asan -j $(JOBS)
 	ctest --preset asan -j $(JOBS)
+
+# The release suite, then the sanitizer suite (one after the other, also under make -j).
+check:
+	$(MAKE) test
+	$(MAKE) test-asan
 
 bench: build
 	./build/release/bench/bench_reference
