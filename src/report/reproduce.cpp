@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <ctime>
 #include <map>
 #include <optional>
@@ -580,9 +581,28 @@ bool known_figure(const std::string& name) {
   return false;
 }
 
+// The snapshots (`dragdem snapshot`, as tools/reproduce names them) found
+// in DIR/snapshots, for the paper's snapshot figure.
+std::string snapshot_links(const Ctx& x) {
+  std::vector<std::string> pngs;
+  const fs::path dir = x.out / "snapshots";
+  if (fs::is_directory(dir))
+    for (const auto& e : fs::directory_iterator(dir))
+      if (e.path().extension() == ".png") pngs.push_back(e.path().filename().string());
+  if (pngs.empty()) return "";
+  std::sort(pngs.begin(), pngs.end(), [](const std::string& a, const std::string& b) {
+    // S2_mu0_v8 before S2_mu0_v12: by the number after the last 'v'.
+    auto v = [](const std::string& s) { return std::atof(s.c_str() + s.rfind('v') + 1); };
+    return v(a) < v(b);
+  });
+  std::string md = "Ours, the final state of each run (`dragdem snapshot`, grains coloured by speed):\n\n";
+  for (const auto& p : pngs) md += fmt::format("![{}](snapshots/{})\n\n", fs::path(p).stem().string(), p);
+  return md;
+}
+
 std::string figure_block(const Ctx& x, const paper::Figure& f) {
   std::string md = fmt::format("### Fig. {}: {} (tex l. {})\n\n", f.number, f.gist, f.line);
-  if (f.ours.empty()) return md + fmt::format("Not drawn here: {}.\n\n", f.instead);
+  if (f.ours.empty()) return md + fmt::format("Not drawn here: {}.\n\n", f.instead) + (f.number == 6 ? snapshot_links(x) : "");
   for (const auto& name : f.ours) {
     if (!known_figure(name)) throw Error("internal: paper_reference names an unknown figure " + name);
     const fs::path rel = fs::path(x.o.figures) / (name + ".png");
