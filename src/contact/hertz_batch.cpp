@@ -44,7 +44,10 @@ template <bool Update, bool LimitDamping>
       s1 += vtr1 * dt;
       s2 += vtr2 * dt;
     }
-    const double shrmag = std::sqrt(s1 * s1 + s2 * s2);
+    // The scalar law tests shrmag = sqrt(s1^2 + s2^2) against 0 only, and a
+    // correctly rounded square root is 0 exactly when its argument is, so the
+    // square root (a slow instruction) is left out.
+    const double shr2 = s1 * s1 + s2 * s2;
     if constexpr (Update) {
       const double rsht = (s1 * delx + s2 * dely) * rsqinv;
       s1 -= rsht * delx;
@@ -58,7 +61,7 @@ template <bool Update, bool LimitDamping>
     const double fs = std::sqrt(fs1 * fs1 + fs2 * fs2);
     const double fn = mu * std::fabs(ccel * r);
     // Lanes that do not slide compute these too and discard them.
-    const bool cap = fs > fn, rescale = cap & (shrmag != 0.0);
+    const bool cap = fs > fn, rescale = cap & (shr2 != 0.0);
     const double ratio = fn / fs;
     const double s1c = ratio * (s1 + mgt * vtr1 / kt) - mgt * vtr1 / kt;
     const double s2c = ratio * (s2 + mgt * vtr2 / kt) - mgt * vtr2 / kt;
