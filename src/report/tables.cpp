@@ -408,9 +408,14 @@ void velocity_checks(const Campaign& c, const std::vector<FitRow>& fits, std::ve
                                "constant-drag regime at low v, ending near v = {}-{} (Froude estimates for S3), for "
                                "almost the same range for every shape",
                                num(s.fr_constant_end[0]), num(s.fr_constant_end[1]));
+    // A shape with a single usable velocity shows neither a constant span
+    // nor a rise: nothing to judge.
+    auto judged = [](const auto& f) {
+      return std::isfinite(f->v_min) && (f->v_const > f->v_min || std::isfinite(f->v_break));
+    };
     if (mu > 0) {
       for (const auto& [shape, f] : rows) {
-        if (!std::isfinite(f->v_min)) continue;
+        if (!judged(f)) continue;
         const bool exists = f->v_const > f->v_min;
         const bool ends = exists && f->v_const <= s.fr_constant_end[1] + 1e-9 &&
                           (!std::isfinite(f->v_break) || f->v_break >= s.fr_constant_end[0] - 1e-9);
@@ -422,7 +427,7 @@ void velocity_checks(const Campaign& c, const std::vector<FitRow>& fits, std::ve
       }
     } else {
       for (const auto& [shape, f] : rows) {
-        if (!std::isfinite(f->v_min)) continue;
+        if (!judged(f)) continue;
         const bool none = !(f->v_const > f->v_min);
         const std::string where = none ? fmt::format("rises already at v = {}", vlabel(f->v_break))
                                        : fmt::format("constant up to v = {}", vlabel(f->v_const));
@@ -528,7 +533,9 @@ void velocity_checks(const Campaign& c, const std::vector<FitRow>& fits, std::ve
       std::vector<std::pair<double, Value>> s2;
       for (const auto& [v, vals_v] : byv)
         if (vals_v.count("S2")) s2.push_back({v, vals_v.at("S2")});
-      if (!s2.empty()) {
+      // Judged only when S2's velocities reach past both ends of the peak range.
+      const bool spans = s2.size() >= 3 && s2.front().first < s.s2_lift_peak[0] && s2.back().first > s.s2_lift_peak[1];
+      if (spans) {
         std::size_t k = 0;
         for (std::size_t i = 1; i < s2.size(); ++i)
           if (s2[i].second.mean > s2[k].second.mean) k = i;

@@ -606,5 +606,39 @@ TEST(ReportPieces, CommandLineRunsAnalyze) {
   fs::remove_all(d, ec);
 }
 
+TEST(ReportPieces, ChecksWithTooFewVelocitiesAreNotJudged) {
+  // Only the lowest velocity left: no constant span and no rise can be seen,
+  // and S2's lift peak near v = 12 is out of reach, so these checks have no
+  // data rather than a verdict.
+  std::string pattern = (fs::temp_directory_path() / "dragdem-report-partial-XXXXXX").string();
+  ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+  const fs::path d = pattern;
+  make_campaign(d);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((d / "campaign.sqlite").c_str(), &db), SQLITE_OK);
+  exec(db, "DELETE FROM cases WHERE series = 'velocity' AND velocity > 0.1");
+  sqlite3_close(db);
+  ::testing::internal::CaptureStdout();
+  const int rc = analyze(d / "campaign.sqlite", d / "out");
+  ::testing::internal::GetCapturedStdout();
+  ASSERT_EQ(rc, 0);
+  const Csv t = read_csv(d / "out" / "orderings_summary.csv");
+  int constant = 0, peak = 0;
+  for (const auto& r : t.rows) {
+    if (r.at("id") == "constant_drag") {
+      ++constant;
+      EXPECT_EQ(r.at("verdict"), "no data") << "constant_drag at " << r.at("condition");
+    }
+    if (r.at("id") == "lift_s2_peak") {
+      ++peak;
+      EXPECT_EQ(r.at("verdict"), "no data") << "lift_s2_peak at " << r.at("condition");
+    }
+  }
+  EXPECT_EQ(constant, 3);
+  EXPECT_EQ(peak, 3);
+  std::error_code ec;
+  fs::remove_all(d, ec);
+}
+
 }  // namespace
 }  // namespace dragdem::report
