@@ -4,6 +4,7 @@
 // records every state change in the database in one transaction. Killing
 // the sweep at any point loses at most the cases that were running: they
 // are found 'running' at the next start and run again.
+#include "core/clock.hpp"
 #include "campaign/sweep.hpp"
 
 #include <fcntl.h>
@@ -71,15 +72,6 @@ double epoch_now() {
 }
 double mono_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-std::string iso_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
 }
 
 std::string duration_text(double s) {
@@ -298,7 +290,7 @@ void Sweep::open_database() {
     put("campaign_file", fs::absolute(cp_.file).lexically_normal().string());
     put("replicas", std::to_string(cp_.replicas));
     put("schema_version", "1");
-    db_->exec(fmt::format("INSERT OR IGNORE INTO meta(key, value) VALUES('created', '{}')", iso_now()));
+    db_->exec(fmt::format("INSERT OR IGNORE INTO meta(key, value) VALUES('created', '{}')", iso_utc_now()));
     auto ins = db_->prepare(
         "INSERT INTO cases(series, shape, mu, velocity, depth, replica, status, dir, case_spec, bed_key, cost) "
         "VALUES(?, ?, ?, ?, ?, ?, 'pending', ?, ?, ?, ?)");

@@ -10,6 +10,7 @@
 #include <optional>
 #include <set>
 
+#include "core/clock.hpp"
 #include "body/shapes.hpp"
 #include "config/config.hpp"
 #include "core/error.hpp"
@@ -203,15 +204,6 @@ std::string z_s(const Value& ours, double paper) {
   return std::fabs(z) >= 100 ? num(z, 3) : fmt::format("{:.1f}", z);
 }
 
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 // A path as the reader would type it: relative to the working directory when below it.
 std::string shown(const fs::path& p) {
   std::error_code ec;
@@ -255,7 +247,7 @@ std::string header(const Ctx& x) {
                                      x.c.created.empty() ? "" : ", created " + x.c.created)},
             {"scale", scale.empty() ? "unknown" : fmt::format("{}", fmt::join(scale, "; "))},
             {"cases", status_s(x.c)},
-            {"generated", fmt::format("{} by dragdem {}", utc_now(), DRAGDEM_GIT_DESCRIBE)},
+            {"generated", fmt::format("{} by dragdem {}", iso_utc_now(), DRAGDEM_GIT_DESCRIBE)},
             {"regenerate", fmt::format("`{}`", regenerate_s(x))}};
   if (cf != m.end() && !cf->second.empty())
     rows.push_back({"the campaign itself", fmt::format("`dragdem sweep {}` (resumable)", shown(cf->second))});
