@@ -87,11 +87,21 @@ struct Stmt {
   bool null(int c) const { return sqlite3_column_type(s, c) == SQLITE_NULL; }
 };
 
-struct Row {
-  long long id = 0;
-  std::string series, shape, status, dir;
-  double mu = 0, velocity = 0, depth = 0;
-  long long replica = 0;
+// Columns 0-8 of a SELECT that starts with the CaseKey columns in order.
+constexpr const char* kKeyColumns = "id, series, shape, mu, velocity, depth, replica, status, dir";
+void read_key(const Stmt& st, CaseKey& r) {
+  r.id = sqlite3_column_int64(st.s, 0);
+  r.series = st.text(1);
+  r.shape = st.text(2);
+  r.mu = st.real(3).value_or(0);
+  r.velocity = st.real(4).value_or(0);
+  r.depth = st.real(5).value_or(0);
+  r.replica = sqlite3_column_int64(st.s, 6);
+  r.status = st.text(7);
+  r.dir = st.text(8);
+}
+
+struct Row : CaseKey {
   Value F_D, F_L, N;
   double depth_achieved = kNaN;
   int steady = -1;  // -1 unknown
@@ -302,21 +312,14 @@ Campaign load_campaign(const fs::path& db_path) {
   std::vector<Row> rows;
   {
     Stmt st(db,
-            "SELECT id, series, shape, mu, velocity, depth, replica, status, dir, F_D, F_D_err, F_L, F_L_err, N, "
-            "N_err, depth_achieved, steady, summary FROM cases ORDER BY id",
+            fmt::format("SELECT {}, F_D, F_D_err, F_L, F_L_err, N, N_err, depth_achieved, steady, summary FROM cases "
+                        "ORDER BY id",
+                        kKeyColumns),
             db_path);
     int rc;
     while ((rc = sqlite3_step(st.s)) == SQLITE_ROW) {
       Row r;
-      r.id = sqlite3_column_int64(st.s, 0);
-      r.series = st.text(1);
-      r.shape = st.text(2);
-      r.mu = st.real(3).value_or(0);
-      r.velocity = st.real(4).value_or(0);
-      r.depth = st.real(5).value_or(0);
-      r.replica = sqlite3_column_int64(st.s, 6);
-      r.status = st.text(7);
-      r.dir = st.text(8);
+      read_key(st, r);
       c.status_counts[r.status]++;
       if (r.status != "done") continue;
       ++c.done_cases;
@@ -509,21 +512,12 @@ CampaignRecords load_records(const fs::path& db_path) {
   const std::string spec = has_column(db, "cases", "case_spec", db_path) ? "case_spec" : "NULL";
   const std::string error = has_column(db, "cases", "error", db_path) ? "error" : "NULL";
   Stmt st(db,
-          fmt::format("SELECT id, series, shape, mu, velocity, depth, replica, status, dir, {}, {} FROM cases ORDER BY id",
-                      spec, error),
+          fmt::format("SELECT {}, {}, {} FROM cases ORDER BY id", kKeyColumns, spec, error),
           db_path);
   int rc;
   while ((rc = sqlite3_step(st.s)) == SQLITE_ROW) {
     CaseRecord r;
-    r.id = sqlite3_column_int64(st.s, 0);
-    r.series = st.text(1);
-    r.shape = st.text(2);
-    r.mu = st.real(3).value_or(0);
-    r.velocity = st.real(4).value_or(0);
-    r.depth = st.real(5).value_or(0);
-    r.replica = sqlite3_column_int64(st.s, 6);
-    r.status = st.text(7);
-    r.dir = st.text(8);
+    read_key(st, r);
     r.spec = st.text(9);
     r.error = st.text(10);
     out.cases.push_back(std::move(r));

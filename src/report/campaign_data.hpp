@@ -123,11 +123,15 @@ std::vector<double> profile_velocities(const Campaign& c);
 // reproduce): every meta row, and every case with its explicit configuration
 // keys (case_spec: "section.key = value" lines, valid TOML; "" when the
 // column is missing) and, for a failed case, its error.
-struct CaseRecord {
+// What identifies a case and where it stands (the first columns of `cases`).
+struct CaseKey {
   long long id = 0;
-  std::string series, shape, status, dir, spec, error;
+  std::string series, shape, status, dir;
   double mu = 0, velocity = 0, depth = 0;
   long long replica = 0;
+};
+struct CaseRecord : CaseKey {
+  std::string spec, error;
 };
 struct CampaignRecords {
   std::map<std::string, std::string> meta;
