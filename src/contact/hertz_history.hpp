@@ -28,8 +28,9 @@ struct PairInput {
 };
 
 // The force on i (the force on j is its negative) and the torque term T of
-// lammps-contact.md: i's torque changes by -radi*T, j's by -radj*T.
-struct PairForce {
+// lammps-contact.md: i's torque changes by -radi*T, j's by -radj*T. Padded to
+// 32 bytes so the list kernel (entry_kernel.hpp) stores one per instruction.
+struct alignas(32) PairForce {
   double fx = 0, fy = 0, tor = 0;
 };
 

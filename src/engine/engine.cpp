@@ -44,7 +44,16 @@ Engine::Engine(Particles particles, EngineParams params)
       params_((validate(params), params)),
       verlet_{params_.dt, params_.inertia},
       law_(params_.contact, params_.dt),
-      builder_(grid_params(ps_, params_)) {}
+      builder_(grid_params(ps_, params_)),
+      simd_(params_.simd && contact::entry_kernel_available()) {
+  find_kinematic_slots();
+}
+
+void Engine::find_kinematic_slots() {
+  kinematic_.clear();
+  for (std::size_t i = 0; i < ps_.size(); ++i)
+    if (ps_.role[i] == Role::Intruder) kinematic_.push_back(static_cast<std::uint32_t>(i));
+}
 
 void Engine::setup(bool update_history) {
   rebuild();
@@ -74,7 +83,7 @@ void Engine::resume(std::vector<double> x_build, std::vector<double> y_build,
 void Engine::step() {
   auto t0 = Clock::now();
   ++step_;
-  integrate::move_kinematic(ps_, motion_, step_, params_.dt, params_.box_width);
+  integrate::move_kinematic(ps_, motion_, step_, params_.dt, params_.box_width, kinematic_);
   const bool rebuild_due = integrate_first_half();
   profile_.integrate += seconds_since(t0);
 
@@ -94,12 +103,19 @@ bool Engine::integrate_first_half() {
   const std::size_t n = ps_.size();
   bool flag = false;
   const int threads = use_threads(n) ? omp_get_max_threads() : 1;
+  if (simd_) state_.resize(n);
+  packed_ = simd_;
 #pragma omp parallel num_threads(threads) reduction(|| : flag)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
     const std::size_t lo = n * t / nt, hi = n * (t + 1) / nt;
-    integrate::kick_drift_block(ps_, kicks_, lo, hi, dt);
+    // In blocks that stay in L1 between the kick and the packing of the
+    // pair pass's particle data.
+    for (std::size_t b = lo; b < hi; b += 512) {
+      integrate::kick_drift_block(ps_, kicks_, b, std::min(hi, b + 512), dt);
+      if (simd_) pack_rows(b, std::min(hi, b + 512));
+    }
     const double* __restrict x = ps_.x.data();
     const double* __restrict y = ps_.y.data();
     const double* __restrict xb = x_build_.data();
@@ -155,6 +171,8 @@ void Engine::rebuild() {
   if (built_) carry_.save(ps_, list_);
   wrap_and_check();
   ps_.permute(builder_.cell_order(ps_));
+  packed_ = false;
+  find_kinematic_slots();
   builder_.build(ps_, list_);
   if (built_) carry_.restore(ps_, list_);
   kicks_.update(ps_, verlet_);
@@ -174,6 +192,7 @@ void Engine::force_pass(bool update_history, bool final_kick) {
   const std::size_t n = ps_.size();
   const int threads = use_threads(n) ? omp_get_max_threads() : 1;
   if (batches_.size() < static_cast<std::size_t>(threads)) batches_.resize(static_cast<std::size_t>(threads));
+  if (simd_) state_.resize(n);
   bool exceeded = false;
   const auto t0 = Clock::now();
   auto t_pair = t0;
@@ -182,12 +201,21 @@ void Engine::force_pass(bool update_history, bool final_kick) {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
     const std::size_t lo = n * t / nt, hi = n * (t + 1) / nt;
-    exceeded = pair_rows(lo, hi, batches_[t], update_history);
+    if (simd_) {
+      if (!packed_) {
+        pack_rows(lo, hi);
+#pragma omp barrier
+      }
+      exceeded = pair_rows_simd(lo, hi, update_history);
+    } else {
+      exceeded = pair_rows(lo, hi, batches_[t], update_history);
+    }
 #pragma omp barrier
 #pragma omp master
     t_pair = Clock::now();
     gather_rows(lo, hi, final_kick);
   }
+  packed_ = false;
   profile_.pair += std::chrono::duration<double>(t_pair - t0).count();
   profile_.gather += seconds_since(t_pair);
   overlap_exceeded_ = exceeded;
@@ -267,6 +295,44 @@ bool Engine::pair_rows(std::size_t lo, std::size_t hi, contact::ContactBatch& b,
     }
   }
   b.size = 0;
+  return exceeded;
+}
+
+void Engine::pack_rows(std::size_t lo, std::size_t hi) {
+  contact::PairState* __restrict st = state_.data();
+  for (std::size_t i = lo; i < hi; ++i)
+    st[i] = {ps_.x[i], ps_.y[i], ps_.vx[i], ps_.vy[i], ps_.omega[i], ps_.radius[i], 0.0, 0.0};
+}
+
+bool Engine::pair_rows_simd(std::size_t lo, std::size_t hi, bool update_history) {
+  // A chunk of entries at a time: pick the touching ones, run the list
+  // kernel over them, then add their forces to their owners while still in
+  // cache (in entry order, as the staged path does).
+  auto& L = list_;
+  const std::uint32_t* __restrict owner = L.owner.data();
+  const contact::PairForce* __restrict force = L.force.data();
+  const double* __restrict rad = ps_.radius.data();
+  double* __restrict fx = ps_.fx.data();
+  double* __restrict fy = ps_.fy.data();
+  double* __restrict tq = ps_.torque.data();
+  for (std::size_t i = lo; i < hi; ++i) fx[i] = fy[i] = tq[i] = 0.0;
+  const contact::EntryArrays a{state_.data(), owner,         L.partner.data(), L.shift.data(),
+                               L.meff.data(),  L.shear.data(), L.force.data(),   L.touch.data()};
+  bool exceeded = false;
+  constexpr std::uint32_t kChunk = contact::kMaxSelect;
+  std::uint32_t idx[kChunk];
+  const std::uint32_t end = L.offset[hi];
+  for (std::uint32_t k0 = L.offset[lo]; k0 < end; k0 += kChunk) {
+    const std::uint32_t k1 = std::min(end, k0 + kChunk);
+    const std::uint32_t n = contact::select_touching(a, k0, k1, idx);
+    exceeded |= contact::evaluate_touching(law_, a, idx, n, update_history, params_.max_overlap_fraction);
+    for (std::uint32_t q = 0; q < n; ++q) {
+      const std::uint32_t k = idx[q], i = owner[k];
+      fx[i] += force[k].fx;
+      fy[i] += force[k].fy;
+      tq[i] -= rad[i] * force[k].tor;
+    }
+  }
   return exceeded;
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "contact/entry_kernel.hpp"
 #include "contact/hertz_batch.hpp"
 #include "contact/hertz_history.hpp"
 #include "core/particles.hpp"
@@ -25,6 +26,9 @@ struct EngineParams {
   double gravity = 1.0;  // acceleration along -y
   double box_width = 0;  // periodic in x: [0, box_width)
   double skin = 0.3;
+  // The AVX2 list kernel (contact/entry_kernel.hpp) where the CPU has it;
+  // false forces the portable staged path. Both give the same bits.
+  bool simd = true;
   // Guards: a run stops with a SimulationError when an overlap exceeds this
   // fraction of the smaller radius, or a disk leaves [y_floor, y_ceiling].
   double max_overlap_fraction = 0.1;
@@ -84,6 +88,9 @@ class Engine {
   // parallel region; each thread owns a block of rows (slots [lo, hi)).
   void force_pass(bool update_history, bool final_kick);
   bool pair_rows(std::size_t lo, std::size_t hi, contact::ContactBatch& b, bool update_history);
+  bool pair_rows_simd(std::size_t lo, std::size_t hi, bool update_history);
+  void pack_rows(std::size_t lo, std::size_t hi);
+  void find_kinematic_slots();
   void gather_rows(std::size_t lo, std::size_t hi, bool final_kick);
   [[noreturn]] void report_overlap() const;
 
@@ -98,6 +105,12 @@ class Engine {
   std::vector<double> x_build_, y_build_;
   std::int64_t step_ = 0;
   integrate::KickFactors kicks_;
+  bool simd_ = false;  // params_.simd and the CPU has AVX2
+  // ps_'s pair-pass data packed (simd_ only): by the first half kick in a
+  // step, else at the start of the force pass (packed_ says which is due).
+  std::vector<contact::PairState> state_;
+  bool packed_ = false;
+  std::vector<std::uint32_t> kinematic_;  // the intruder disks' slots, in storage order
   std::vector<contact::ContactBatch> batches_;  // one per thread, reused every step
   bool overlap_exceeded_ = false;
   bool built_ = false;

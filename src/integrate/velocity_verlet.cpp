@@ -101,18 +101,24 @@ void final_integrate(Particles& ps, const VerletParams& p) {
     if (is_mobile(ps.role[i])) half_kick(ps, k, i);
 }
 
-void move_kinematic(Particles& ps, const KinematicMotion& m, std::int64_t step, double dt,
-                    double box_width) {
+void move_kinematic(Particles& ps, const KinematicMotion& m, std::int64_t step, double dt, double box_width,
+                    std::span<const std::uint32_t> slots) {
   const double delta = static_cast<double>(step - m.step_origin) * dt;
-  const std::size_t n = ps.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (ps.role[i] != Role::Intruder) continue;
+  for (const std::uint32_t i : slots) {
     ps.vx[i] = m.vx;
     ps.vy[i] = m.vy;
     ps.x[i] = ps.ref_x[i] + m.vx * delta;
     ps.y[i] = ps.ref_y[i] + m.vy * delta;
     if (ps.image[i] != 0) ps.x[i] -= ps.image[i] * box_width;
   }
+}
+
+void move_kinematic(Particles& ps, const KinematicMotion& m, std::int64_t step, double dt,
+                    double box_width) {
+  std::vector<std::uint32_t> slots;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps.role[i] == Role::Intruder) slots.push_back(static_cast<std::uint32_t>(i));
+  move_kinematic(ps, m, step, dt, box_width, slots);
 }
 
 }  // namespace dragdem::integrate

@@ -3,6 +3,7 @@
 // in LAMMPS's arithmetic order, plus the kinematic motion of `fix move linear`.
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -63,5 +64,8 @@ struct KinematicMotion {
 };
 void move_kinematic(Particles& ps, const KinematicMotion& m, std::int64_t step, double dt,
                     double box_width);
+// The same for the listed slots only (the intruder's, found once per storage order).
+void move_kinematic(Particles& ps, const KinematicMotion& m, std::int64_t step, double dt, double box_width,
+                    std::span<const std::uint32_t> slots);
 
 }  // namespace dragdem::integrate

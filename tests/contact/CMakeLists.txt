@@ -1,3 +1,3 @@
 dragdem_test(test_contact_lammps SOURCES test_lammps_fixtures.cpp LIBS dragdem_engine nlohmann_json::nlohmann_json)
 dragdem_test(test_contact_physics SOURCES test_physics.cpp LIBS dragdem_engine)
-dragdem_test(test_contact_batch SOURCES test_batch.cpp LIBS dragdem_contact)
+dragdem_test(test_contact_batch SOURCES test_batch.cpp test_entry_kernel.cpp LIBS dragdem_contact)

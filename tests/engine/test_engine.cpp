@@ -54,9 +54,11 @@ scene::Scene small_scene(std::uint64_t seed = 7) {
   return scene::pour(bed, pl);
 }
 
-std::unique_ptr<engine::Engine> small_engine() {
+std::unique_ptr<engine::Engine> small_engine(bool simd = true) {
   auto sc = small_scene();
-  auto e = std::make_unique<engine::Engine>(std::move(sc.particles), params_for(16));
+  auto p = params_for(16);
+  p.simd = simd;
+  auto e = std::make_unique<engine::Engine>(std::move(sc.particles), p);
   e->setup();
   return e;
 }
@@ -74,9 +76,9 @@ struct Threads {
   std::size_t saved_min;
 };
 
-std::uint64_t run_hash(int threads, int steps, double intruder_v) {
+std::uint64_t run_hash(int threads, int steps, double intruder_v, bool simd = true) {
   Threads t(threads);
-  auto e = small_engine();
+  auto e = small_engine(simd);
   for (int k = 0; k < steps / 2; ++k) e->step();
   e->set_intruder_velocity(intruder_v, 0);
   for (int k = 0; k < steps / 2; ++k) e->step();
@@ -91,6 +93,16 @@ TEST(Determinism, FinalStateIdenticalForOneAndTwoThreads) {
   EXPECT_EQ(h1, h2);
   // And the hash does see the dynamics: another velocity gives another state.
   EXPECT_NE(h1, run_hash(1, 40000, 3.0));
+}
+
+TEST(Kernels, ListKernelAndPortablePathGiveTheSameBits) {
+  // The AVX2 list kernel (contact/entry_kernel.hpp) against the portable
+  // staged path, on 1 and 2 threads, through contacts forming and breaking
+  // and many neighbour rebuilds.
+  if (!contact::entry_kernel_available()) GTEST_SKIP() << "this CPU has no AVX2";
+  const auto portable = run_hash(1, 40000, 2.0, false);
+  EXPECT_EQ(portable, run_hash(1, 40000, 2.0, true));
+  EXPECT_EQ(portable, run_hash(2, 40000, 2.0, true));
 }
 
 TEST(Checkpoint, SaveLoadContinueEqualsRunningStraightThrough) {
