@@ -225,6 +225,30 @@ DRAGDEM_AVX2 bool avx2_blocks(const ContactParams& p, double dt, const EntryArra
   return exceeded;
 }
 
+// Four particles a time: their (x, y, vx, vy) transposed into one line each,
+// (w, r) interleaved into the half lines after.
+DRAGDEM_AVX2 std::size_t avx2_pack(const double* x, const double* y, const double* vx, const double* vy,
+                                   const double* w, const double* r, PairState* st, std::size_t lo,
+                                   std::size_t hi) {
+  std::size_t i = lo;
+  for (; i + 4 <= hi; i += 4) {
+    __m256d a = _mm256_loadu_pd(x + i), b = _mm256_loadu_pd(y + i), c = _mm256_loadu_pd(vx + i),
+            d = _mm256_loadu_pd(vy + i);
+    transpose(a, b, c, d);
+    _mm256_store_pd(&st[i].x, a);
+    _mm256_store_pd(&st[i + 1].x, b);
+    _mm256_store_pd(&st[i + 2].x, c);
+    _mm256_store_pd(&st[i + 3].x, d);
+    const __m256d ww = _mm256_loadu_pd(w + i), rr = _mm256_loadu_pd(r + i);
+    const __m256d lo2 = _mm256_unpacklo_pd(ww, rr), hi2 = _mm256_unpackhi_pd(ww, rr);  // w0 r0 w2 r2 | w1 r1 w3 r3
+    _mm_store_pd(&st[i].w, _mm256_castpd256_pd128(lo2));
+    _mm_store_pd(&st[i + 1].w, _mm256_castpd256_pd128(hi2));
+    _mm_store_pd(&st[i + 2].w, _mm256_extractf128_pd(lo2, 1));
+    _mm_store_pd(&st[i + 3].w, _mm256_extractf128_pd(hi2, 1));
+  }
+  return i;
+}
+
 template <bool Update>
 bool avx2_dispatch(const HertzHistory& law, const EntryArrays& a, const std::uint32_t* idx, std::uint32_t blocks,
                    double limit) {
@@ -234,6 +258,22 @@ bool avx2_dispatch(const HertzHistory& law, const EntryArrays& a, const std::uin
 #endif
 
 }  // namespace
+
+void pack_states(const double* x, const double* y, const double* vx, const double* vy, const double* w,
+                 const double* r, PairState* st, std::size_t lo, std::size_t hi) {
+  std::size_t i = lo;
+#if defined(__x86_64__)
+  if (entry_kernel_available()) i = avx2_pack(x, y, vx, vy, w, r, st, lo, hi);
+#endif
+  for (; i < hi; ++i) {
+    st[i].x = x[i];
+    st[i].y = y[i];
+    st[i].vx = vx[i];
+    st[i].vy = vy[i];
+    st[i].w = w[i];
+    st[i].r = r[i];
+  }
+}
 
 bool entry_kernel_available() {
 #if defined(__x86_64__)

@@ -13,6 +13,7 @@
 // HertzHistory::evaluate and to LAMMPS; tests/contact/test_entry_kernel.cpp
 // checks this on random entries, and tests/engine the whole trajectory
 // against the portable staged path (contact/hertz_batch.hpp).
+#include <cstddef>
 #include <cstdint>
 
 #include "contact/hertz_history.hpp"
@@ -25,6 +26,11 @@ namespace dragdem::contact {
 struct alignas(64) PairState {
   double x = 0, y = 0, vx = 0, vy = 0, w = 0, r = 0, pad0 = 0, pad1 = 0;
 };
+
+// st[i] = particle i's (x, y, vx, vy, w, r) for i in [lo, hi); the pads are
+// left as they are.
+void pack_states(const double* x, const double* y, const double* vx, const double* vy, const double* w,
+                 const double* r, PairState* st, std::size_t lo, std::size_t hi);
 
 // The arrays the kernel reads (particles by slot, entries by index) and
 // writes (entries).

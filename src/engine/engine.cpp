@@ -299,9 +299,8 @@ bool Engine::pair_rows(std::size_t lo, std::size_t hi, contact::ContactBatch& b,
 }
 
 void Engine::pack_rows(std::size_t lo, std::size_t hi) {
-  contact::PairState* __restrict st = state_.data();
-  for (std::size_t i = lo; i < hi; ++i)
-    st[i] = {ps_.x[i], ps_.y[i], ps_.vx[i], ps_.vy[i], ps_.omega[i], ps_.radius[i], 0.0, 0.0};
+  contact::pack_states(ps_.x.data(), ps_.y.data(), ps_.vx.data(), ps_.vy.data(), ps_.omega.data(),
+                       ps_.radius.data(), state_.data(), lo, hi);
 }
 
 bool Engine::pair_rows_simd(std::size_t lo, std::size_t hi, bool update_history) {
