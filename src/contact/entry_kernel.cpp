@@ -322,10 +322,12 @@ bool evaluate_touching(const HertzHistory& law, const EntryArrays& a, const std:
   bool exceeded = false;
   std::uint32_t q = 0;
 #if defined(__x86_64__)
-  const std::uint32_t blocks = n / 4;
-  exceeded = update_history ? avx2_dispatch<true>(law, a, idx, blocks, overlap_limit)
-                            : avx2_dispatch<false>(law, a, idx, blocks, overlap_limit);
-  q = 4 * blocks;
+  if (entry_kernel_available()) {
+    const std::uint32_t blocks = n / 4;
+    exceeded = update_history ? avx2_dispatch<true>(law, a, idx, blocks, overlap_limit)
+                              : avx2_dispatch<false>(law, a, idx, blocks, overlap_limit);
+    q = 4 * blocks;
+  }
 #endif
   for (; q < n; ++q) exceeded |= scalar_touching(law, a, idx[q], update_history, overlap_limit);
   return exceeded;

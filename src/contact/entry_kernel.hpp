@@ -57,7 +57,8 @@ std::uint32_t select_touching(const EntryArrays& a, std::uint32_t k0, std::uint3
 // Evaluates the touching entries idx[0..n) (update_history as in
 // HertzHistory), writing each one's force, history and touch flag, and
 // returns whether one overlaps by more than overlap_limit times its smaller
-// radius. Requires entry_kernel_available().
+// radius. Without AVX2 (entry_kernel_available() false) it runs the scalar
+// law entry by entry.
 bool evaluate_touching(const HertzHistory& law, const EntryArrays& a, const std::uint32_t* idx, std::uint32_t n,
                        bool update_history, double overlap_limit);
 

@@ -58,7 +58,7 @@ RandomList random_list(std::mt19937_64& rng, std::uint32_t entries, double width
 }
 
 TEST(EntryKernel, BitIdenticalToTheScalarLaw) {
-  if (!entry_kernel_available()) GTEST_SKIP() << "this CPU has no AVX2";
+  // Without AVX2 this checks the scalar fallback and the listing only.
   std::mt19937_64 rng(2024);
   long touching = 0, apart = 0, ended = 0, guarded = 0;
   for (int round = 0; round < 60; ++round) {
