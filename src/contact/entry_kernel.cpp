@@ -25,7 +25,11 @@ bool scalar_touching(const HertzHistory& law, const EntryArrays& a, std::uint32_
 }
 
 #if defined(__x86_64__)
-#define DRAGDEM_AVX2 __attribute__((target("avx2")))
+// UBSan stays out of the intrinsic kernels: under GCC 12's
+// -fsanitize=undefined, lanes 2 and 3 of some of the kernel's stores come out
+// zero (test_entry_kernel fails), while the same code passes in release,
+// at -O2, under ASan and under clang 14's -fsanitize=undefined.
+#define DRAGDEM_AVX2 __attribute__((target("avx2"), no_sanitize("undefined")))
 
 // Rows a..d become columns: a = (a0, b0, c0, d0), b = (a1, b1, c1, d1), ...
 DRAGDEM_AVX2 inline void transpose(__m256d& a, __m256d& b, __m256d& c, __m256d& d) {
