@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <string>
+
+#include <unistd.h>
 
 #include "config/config.hpp"
 #include "io/atomic_file.hpp"
@@ -41,7 +44,7 @@ nlohmann::json run_at(double depth, const fs::path& dir) {
 }
 
 TEST(DragEndToEnd, DragIsPositiveAndGrowsWithDepth) {
-  const fs::path root = fs::temp_directory_path() / "dragdem-e2e";
+  const fs::path root = fs::temp_directory_path() / ("dragdem-e2e-" + std::to_string(getpid()));
   fs::remove_all(root);
   const auto shallow = run_at(3.5, root / "shallow");
   const auto deep = run_at(10.0, root / "deep");

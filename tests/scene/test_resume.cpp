@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <string>
+
+#include <unistd.h>
 
 #include "config/config.hpp"
 #include "io/atomic_file.hpp"
@@ -14,7 +17,9 @@ namespace {
 using namespace dragdem;
 namespace fs = std::filesystem;
 
-const fs::path kRoot = fs::temp_directory_path() / "dragdem-resume-test";
+// One folder per process: ctest runs each test of the suite as its own
+// process, in parallel, and each suite set-up and tear-down removes it.
+const fs::path kRoot = fs::temp_directory_path() / ("dragdem-resume-test-" + std::to_string(getpid()));
 
 config::Config tiny() {
   config::Config c;

@@ -5,6 +5,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <string>
+
+#include <unistd.h>
 
 #include "config/config.hpp"
 #include "core/error.hpp"
@@ -16,7 +19,9 @@ namespace {
 using namespace dragdem;
 namespace fs = std::filesystem;
 
-const fs::path kRoot = fs::temp_directory_path() / "dragdem-tile-test";
+// One folder per process: ctest runs each test of the suite as its own
+// process, in parallel, and each suite set-up and tear-down removes it.
+const fs::path kRoot = fs::temp_directory_path() / ("dragdem-tile-test-" + std::to_string(getpid()));
 
 config::Config tiny() {
   config::Config c;
