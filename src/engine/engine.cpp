@@ -45,15 +45,9 @@ Engine::Engine(Particles particles, EngineParams params)
       verlet_{params_.dt, params_.inertia},
       law_(params_.contact, params_.dt),
       builder_(grid_params(ps_, params_)),
-      simd_(params_.simd && contact::entry_kernel_available()) {
-  find_kinematic_slots();
-}
-
-void Engine::find_kinematic_slots() {
-  kinematic_.clear();
-  for (std::size_t i = 0; i < ps_.size(); ++i)
-    if (ps_.role[i] == Role::Intruder) kinematic_.push_back(static_cast<std::uint32_t>(i));
-}
+      simd_(params_.simd && contact::entry_kernel_available()),
+      state_(simd_ ? ps_.size() : 0),
+      kinematic_(integrate::kinematic_slots(ps_)) {}
 
 void Engine::setup(bool update_history) {
   rebuild();
@@ -103,7 +97,6 @@ bool Engine::integrate_first_half() {
   const std::size_t n = ps_.size();
   bool flag = false;
   const int threads = use_threads(n) ? omp_get_max_threads() : 1;
-  if (simd_) state_.resize(n);
   packed_ = simd_;
 #pragma omp parallel num_threads(threads) reduction(|| : flag)
   {
@@ -172,7 +165,7 @@ void Engine::rebuild() {
   wrap_and_check();
   ps_.permute(builder_.cell_order(ps_));
   packed_ = false;
-  find_kinematic_slots();
+  kinematic_ = integrate::kinematic_slots(ps_);
   builder_.build(ps_, list_);
   if (built_) carry_.restore(ps_, list_);
   kicks_.update(ps_, verlet_);
@@ -192,7 +185,6 @@ void Engine::force_pass(bool update_history, bool final_kick) {
   const std::size_t n = ps_.size();
   const int threads = use_threads(n) ? omp_get_max_threads() : 1;
   if (batches_.size() < static_cast<std::size_t>(threads)) batches_.resize(static_cast<std::size_t>(threads));
-  if (simd_) state_.resize(n);
   bool exceeded = false;
   const auto t0 = Clock::now();
   auto t_pair = t0;

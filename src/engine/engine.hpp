@@ -90,7 +90,6 @@ class Engine {
   bool pair_rows(std::size_t lo, std::size_t hi, contact::ContactBatch& b, bool update_history);
   bool pair_rows_simd(std::size_t lo, std::size_t hi, bool update_history);
   void pack_rows(std::size_t lo, std::size_t hi);
-  void find_kinematic_slots();
   void gather_rows(std::size_t lo, std::size_t hi, bool final_kick);
   [[noreturn]] void report_overlap() const;
 
@@ -106,8 +105,9 @@ class Engine {
   std::int64_t step_ = 0;
   integrate::KickFactors kicks_;
   bool simd_ = false;  // params_.simd and the CPU has AVX2
-  // ps_'s pair-pass data packed (simd_ only): by the first half kick in a
-  // step, else at the start of the force pass (packed_ says which is due).
+  // ps_'s pair-pass data packed (simd_ only; the particle count never
+  // changes): by the first half kick in a step, else at the start of the
+  // force pass (packed_ says which is due).
   std::vector<contact::PairState> state_;
   bool packed_ = false;
   std::vector<std::uint32_t> kinematic_;  // the intruder disks' slots, in storage order

@@ -113,12 +113,16 @@ void move_kinematic(Particles& ps, const KinematicMotion& m, std::int64_t step, 
   }
 }
 
-void move_kinematic(Particles& ps, const KinematicMotion& m, std::int64_t step, double dt,
-                    double box_width) {
+std::vector<std::uint32_t> kinematic_slots(const Particles& ps) {
   std::vector<std::uint32_t> slots;
   for (std::size_t i = 0; i < ps.size(); ++i)
     if (ps.role[i] == Role::Intruder) slots.push_back(static_cast<std::uint32_t>(i));
-  move_kinematic(ps, m, step, dt, box_width, slots);
+  return slots;
+}
+
+void move_kinematic(Particles& ps, const KinematicMotion& m, std::int64_t step, double dt,
+                    double box_width) {
+  move_kinematic(ps, m, step, dt, box_width, kinematic_slots(ps));
 }
 
 }  // namespace dragdem::integrate

@@ -64,7 +64,8 @@ struct KinematicMotion {
 };
 void move_kinematic(Particles& ps, const KinematicMotion& m, std::int64_t step, double dt,
                     double box_width);
-// The same for the listed slots only (the intruder's, found once per storage order).
+// The same for the listed slots only (kinematic_slots(), found once per storage order).
+std::vector<std::uint32_t> kinematic_slots(const Particles& ps);
 void move_kinematic(Particles& ps, const KinematicMotion& m, std::int64_t step, double dt, double box_width,
                     std::span<const std::uint32_t> slots);
 
