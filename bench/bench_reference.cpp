@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
   app.add_option("--depth", depth, "intruder depth h (the reference: 30)");
   app.add_option("--threads", threads, "thread counts to time");
   app.add_option("--cache", cache, "where the prepared bed is kept");
+  double skin = 0.3;
+  app.add_option("--skin", skin, "neighbour skin (the default configuration's: 0.3)");
   int tiles = 1;
   app.add_option("--tiles", tiles, "side-by-side copies of the bed, each with its intruder (scene/tile.hpp)")
       ->check(CLI::Range(1, 1000));
@@ -47,6 +49,7 @@ int main(int argc, char** argv) {
   c.intruder.shape = "S3";
   c.intruder.depth = depth;
   c.intruder.velocity = 2.0;
+  c.time.skin = skin;
   std::string origin;
   auto bed = run::obtain_bed(c, {}, origin);
   if (tiles > 1) {
