@@ -72,6 +72,7 @@ void Engine::resume(std::vector<double> x_build, std::vector<double> y_build,
   carry_.restore(ps_, list_);
   kicks_.update(ps_, verlet_);
   built_ = true;
+  split_threads_ = 0;
 }
 
 void Engine::step() {
@@ -172,7 +173,37 @@ void Engine::rebuild() {
   x_build_ = ps_.x;
   y_build_ = ps_.y;
   built_ = true;
+  split_threads_ = 0;
   ++profile_.builds;
+}
+
+void Engine::balance(int threads) {
+  // Weights from the phases' measured costs per item (README, Performance):
+  // about 2.8 ns per entry tested, 13 ns per touching contact evaluated and
+  // summed, 2 ns per reverse entry and 1 ns per particle kicked. The
+  // bottom of the bed has more contacts than its top, so equal particle
+  // counts leave one thread waiting at the barrier.
+  const auto& L = list_;
+  const std::size_t n = ps_.size();
+  auto split = [&](auto&& weight, std::vector<std::size_t>& out) {
+    double total = 0;
+    for (std::size_t i = 0; i < n; ++i) total += weight(i);
+    out.assign(static_cast<std::size_t>(threads) + 1, n);
+    out[0] = 0;
+    double sum = 0;
+    std::size_t t = 1;
+    for (std::size_t i = 0; i < n && t < out.size() - 1; ++i) {
+      sum += weight(i);
+      while (t < out.size() - 1 && sum >= total * static_cast<double>(t) / threads) out[t++] = i + 1;
+    }
+  };
+  split([&](std::size_t i) {
+    double touching = 0;
+    for (std::uint32_t k = L.offset[i]; k < L.offset[i + 1]; ++k) touching += L.touch[k];
+    return 2.8 * (L.offset[i + 1] - L.offset[i]) + 13.0 * touching;
+  }, pair_split_);
+  split([&](std::size_t i) { return 2.0 * (L.rev_offset[i + 1] - L.rev_offset[i]) + 1.0; }, gather_split_);
+  split_threads_ = threads;
 }
 
 void Engine::compute_forces(bool update_history) { force_pass(update_history, false); }
@@ -185,27 +216,27 @@ void Engine::force_pass(bool update_history, bool final_kick) {
   const std::size_t n = ps_.size();
   const int threads = use_threads(n) ? omp_get_max_threads() : 1;
   if (batches_.size() < static_cast<std::size_t>(threads)) batches_.resize(static_cast<std::size_t>(threads));
+  if (split_threads_ != threads) balance(threads);
   bool exceeded = false;
   const auto t0 = Clock::now();
   auto t_pair = t0;
 #pragma omp parallel num_threads(threads) reduction(|| : exceeded)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t lo = n * t / nt, hi = n * (t + 1) / nt;
     if (simd_) {
       if (!packed_) {
-        pack_rows(lo, hi);
+        const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+        pack_rows(n * t / nt, n * (t + 1) / nt);
 #pragma omp barrier
       }
-      exceeded = pair_rows_simd(lo, hi, update_history);
+      exceeded = pair_rows_simd(pair_split_[t], pair_split_[t + 1], update_history);
     } else {
-      exceeded = pair_rows(lo, hi, batches_[t], update_history);
+      exceeded = pair_rows(pair_split_[t], pair_split_[t + 1], batches_[t], update_history);
     }
 #pragma omp barrier
 #pragma omp master
     t_pair = Clock::now();
-    gather_rows(lo, hi, final_kick);
+    gather_rows(gather_split_[t], gather_split_[t + 1], final_kick);
   }
   packed_ = false;
   profile_.pair += std::chrono::duration<double>(t_pair - t0).count();

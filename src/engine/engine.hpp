@@ -91,6 +91,9 @@ class Engine {
   bool pair_rows_simd(std::size_t lo, std::size_t hi, bool update_history);
   void pack_rows(std::size_t lo, std::size_t hi);
   void gather_rows(std::size_t lo, std::size_t hi, bool final_kick);
+  // Splits the rows among `threads` threads in proportion to each phase's
+  // cost (entries, touching contacts, reverse entries), set after a build.
+  void balance(int threads);
   [[noreturn]] void report_overlap() const;
 
   Particles ps_;
@@ -112,6 +115,11 @@ class Engine {
   bool packed_ = false;
   std::vector<std::uint32_t> kinematic_;  // the intruder disks' slots, in storage order
   std::vector<contact::ContactBatch> batches_;  // one per thread, reused every step
+  // Thread t's rows: [pair_split_[t], pair_split_[t+1]) in the pair phase,
+  // [gather_split_[t], ...) in the gather phase; for split_threads_ threads
+  // and the current list (0: due).
+  std::vector<std::size_t> pair_split_, gather_split_;
+  int split_threads_ = 0;
   bool overlap_exceeded_ = false;
   bool built_ = false;
   Profile profile_;

@@ -86,11 +86,13 @@ std::uint64_t run_hash(int threads, int steps, double intruder_v, bool simd = tr
   return state_hash(*e);
 }
 
-TEST(Determinism, FinalStateIdenticalForOneAndTwoThreads) {
+TEST(Determinism, FinalStateIdenticalForOneTwoAndThreeThreads) {
   // 4 time units: the bed lands on the wall and around the intruder.
   const auto h1 = run_hash(1, 40000, 2.0);
   const auto h2 = run_hash(2, 40000, 2.0);
   EXPECT_EQ(h1, h2);
+  // Three threads put the row splits (weighted by contacts) elsewhere.
+  EXPECT_EQ(h1, run_hash(3, 40000, 2.0));
   // And the hash does see the dynamics: another velocity gives another state.
   EXPECT_NE(h1, run_hash(1, 40000, 3.0));
 }
