@@ -162,13 +162,16 @@ void Engine::wrap_and_check() {
 }
 
 void Engine::rebuild() {
-  if (built_) carry_.save(ps_, list_);
   wrap_and_check();
-  ps_.permute(builder_.cell_order(ps_));
+  const auto& order = builder_.cell_order(ps_);  // slot order[q] goes to slot q
+  new_slot_.resize(order.size());
+  for (std::size_t q = 0; q < order.size(); ++q) new_slot_[order[q]] = static_cast<std::uint32_t>(q);
+  ps_.permute(order);
   packed_ = false;
   kinematic_ = integrate::kinematic_slots(ps_);
+  std::swap(list_, old_list_);
   builder_.build(ps_, list_);
-  if (built_) carry_.restore(ps_, list_);
+  if (built_) neighbor::carry_contacts(old_list_, new_slot_, list_);
   kicks_.update(ps_, verlet_);
   x_build_ = ps_.x;
   y_build_ = ps_.y;

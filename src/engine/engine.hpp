@@ -102,7 +102,11 @@ class Engine {
   contact::HertzHistory law_;
   neighbor::NeighborBuilder builder_;
   neighbor::VerletList list_;
-  neighbor::HistoryCarry carry_;
+  neighbor::HistoryCarry carry_;  // for resume() only
+  // At a rebuild: the list before it (its contacts are carried over) and
+  // where the re-sort took each slot.
+  neighbor::VerletList old_list_;
+  std::vector<std::uint32_t> new_slot_;
   integrate::KinematicMotion motion_;
   std::vector<double> x_build_, y_build_;
   std::int64_t step_ = 0;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include <omp.h>
+
 #include "core/error.hpp"
 #include "core/parallel.hpp"
 #include "fmt/format.h"
@@ -40,9 +42,13 @@ void NeighborBuilder::make_grid(const Particles& ps) {
   ncy_ = static_cast<std::size_t>(std::floor((ymax - ymin_) / cell_h_)) + 1;
 }
 
+std::pair<std::size_t, std::size_t> NeighborBuilder::cell_xy(double x, double y) const {
+  return {static_cast<std::size_t>(std::clamp(std::floor(x / cell_w_), 0.0, double(ncx_ - 1))),
+          static_cast<std::size_t>(std::clamp(std::floor((y - ymin_) / cell_h_), 0.0, double(ncy_ - 1)))};
+}
+
 std::size_t NeighborBuilder::cell_of(double x, double y) const {
-  auto cx = static_cast<std::size_t>(std::clamp(std::floor(x / cell_w_), 0.0, double(ncx_ - 1)));
-  auto cy = static_cast<std::size_t>(std::clamp(std::floor((y - ymin_) / cell_h_), 0.0, double(ncy_ - 1)));
+  const auto [cx, cy] = cell_xy(x, y);
   return cy * ncx_ + cx;
 }
 
@@ -76,70 +82,113 @@ void NeighborBuilder::build(const Particles& ps, VerletList& list) {
   counts_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t i = 0; i < n; ++i) order_[counts_[cell_of_slot_[i]]++] = static_cast<std::uint32_t>(i);
 
-  const double W = p_.box_width, half = 0.5 * W;
-  // Visits the candidate partners j > i of slot i; f(j, shift) for pairs within cutoff.
-  auto for_each_partner = [&](std::size_t i, auto&& f) {
-    const std::size_t c = cell_of_slot_[i];
-    const auto cx = static_cast<std::ptrdiff_t>(c % ncx_), cy = static_cast<std::ptrdiff_t>(c / ncx_);
-    const bool i_mobile = is_mobile(ps.role[i]);
+  std::uint32_t max_cell = 0;
+  for (std::size_t c = 0; c < ncells; ++c) max_cell = std::max(max_cell, cell_start_[c + 1] - cell_start_[c]);
+  const std::size_t room = 9 * static_cast<std::size_t>(max_cell);  // candidates of one slot, at most
+
+  const double W = p_.box_width, half = 0.5 * W, skin = p_.skin;
+  const double* __restrict x = ps.x.data();
+  const double* __restrict y = ps.y.data();
+  const double* __restrict rad = ps.radius.data();
+  const Role* __restrict role = ps.role.data();
+  const std::uint32_t* __restrict order = order_.data();
+  // Writes slot i's partners j > i (pairs within the cutoff) to out, in
+  // stencil order, and returns their count. Every candidate is written and
+  // only the count decides whether it stays: the tests' outcomes are too
+  // irregular for branches. No integer division either (a 64-bit idiv per
+  // cell visited cost more than the distance tests).
+  auto partners_of = [&](std::size_t i, Found* __restrict out) {
+    const auto [ux, uy] = cell_xy(x[i], y[i]);
+    const auto nx = static_cast<std::ptrdiff_t>(ncx_);
+    const auto cx = static_cast<std::ptrdiff_t>(ux), cy = static_cast<std::ptrdiff_t>(uy);
+    const bool i_mobile = is_mobile(role[i]);
+    const double xi = x[i], yi = y[i], ri = rad[i];
+    std::uint32_t count = 0;
+    auto visit = [&](std::uint32_t k0, std::uint32_t k1) {
+      for (std::uint32_t k = k0; k < k1; ++k) {
+        const std::uint32_t j = order[k];
+        const double d0 = xi - x[j];
+        const double shift = d0 > half ? W : (d0 < -half ? -W : 0.0);
+        const double delx = xi - (x[j] + shift), dely = yi - y[j];
+        const double cut = ri + rad[j] + skin;
+        const bool keep = (j > i) & (i_mobile | is_mobile(role[j])) & (delx * delx + dely * dely < cut * cut);
+        out[count] = {j, shift};
+        count += keep;
+      }
+    };
     for (std::ptrdiff_t dy = -1; dy <= 1; ++dy) {
       const std::ptrdiff_t yy = cy + dy;
       if (yy < 0 || yy >= static_cast<std::ptrdiff_t>(ncy_)) continue;
+      const auto row = static_cast<std::size_t>(yy * nx);
+      if (cx >= 1 && cx + 1 < nx) {  // three neighbouring cells, one run of slots
+        const std::size_t c0 = row + static_cast<std::size_t>(cx - 1);
+        visit(cell_start_[c0], cell_start_[c0 + 3]);
+        continue;
+      }
       for (std::ptrdiff_t dx = -1; dx <= 1; ++dx) {
-        const auto nx = static_cast<std::ptrdiff_t>(ncx_);
-        const std::size_t cc = static_cast<std::size_t>(yy * nx + (cx + dx + nx) % nx);
-        for (std::uint32_t k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
-          const std::uint32_t j = order_[k];
-          if (j <= i || (!i_mobile && !is_mobile(ps.role[j]))) continue;
-          double delx = ps.x[i] - ps.x[j];
-          double shift = 0.0;
-          if (delx > half) shift = W;
-          else if (delx < -half) shift = -W;
-          delx = ps.x[i] - (ps.x[j] + shift);
-          const double dely = ps.y[i] - ps.y[j];
-          const double cut = ps.radius[i] + ps.radius[j] + p_.skin;
-          if (delx * delx + dely * dely < cut * cut) f(j, shift);
-        }
+        std::ptrdiff_t xx = cx + dx;  // periodic in x
+        if (xx < 0) xx += nx;
+        if (xx >= nx) xx -= nx;
+        const std::size_t cc = row + static_cast<std::size_t>(xx);
+        visit(cell_start_[cc], cell_start_[cc + 1]);
       }
     }
+    return count;
   };
 
-  // Two passes (count, fill) so that rows can be built in parallel and in a
-  // fixed order; partners within a row are sorted for a canonical list.
+  // One pass over the stencil: each thread collects the pairs of a block of
+  // rows into its own buffer, then (once the offsets are known) copies them
+  // into place. Partners within a row are sorted for a canonical list.
+  const int threads = use_threads(n) ? omp_get_max_threads() : 1;
+  if (found_.size() < static_cast<std::size_t>(threads)) found_.resize(static_cast<std::size_t>(threads));
   list.offset.assign(n + 1, 0);
-#pragma omp parallel for schedule(static) if (use_threads(n))
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t count = 0;
-    for_each_partner(i, [&](std::uint32_t, double) { ++count; });
-    list.offset[i + 1] = count;
-  }
-  std::partial_sum(list.offset.begin(), list.offset.end(), list.offset.begin());
-  const std::size_t m = list.offset[n];
-  list.owner.resize(m);
-  list.partner.resize(m);
-  list.shift.resize(m);
-  list.meff.resize(m);
-#pragma omp parallel for schedule(static) if (use_threads(n))
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t k = list.offset[i];
-    for_each_partner(i, [&](std::uint32_t j, double s) {
-      list.partner[k] = j;
-      list.shift[k] = s;
+#pragma omp parallel num_threads(threads)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t lo = n * t / nt, hi = n * (t + 1) / nt;
+    auto& found = found_[t];
+    std::size_t used = 0;
+    for (std::size_t i = lo; i < hi; ++i) {
+      if (found.size() < used + room) found.resize(2 * (used + room));
+      const std::uint32_t count = partners_of(i, found.data() + used);
+      used += count;
+      list.offset[i + 1] = count;
+    }
+    found.resize(used);
+#pragma omp barrier
+#pragma omp single
+    {
+      std::partial_sum(list.offset.begin(), list.offset.end(), list.offset.begin());
+      const std::size_t m = list.offset[n];
+      list.owner.resize(m);
+      list.partner.resize(m);
+      list.shift.resize(m);
+      list.meff.resize(m);
+    }  // implied barrier
+    std::uint32_t k = list.offset[lo];
+    for (const Found& f : found) {
+      list.partner[k] = f.j;
+      list.shift[k] = f.shift;
       ++k;
-    });
-    // Sort the row by partner slot (insertion sort: rows are short).
-    for (std::uint32_t a = list.offset[i] + 1; a < list.offset[i + 1]; ++a)
-      for (std::uint32_t b = a; b > list.offset[i] && list.partner[b - 1] > list.partner[b]; --b) {
-        std::swap(list.partner[b - 1], list.partner[b]);
-        std::swap(list.shift[b - 1], list.shift[b]);
+    }
+    for (std::size_t i = lo; i < hi; ++i) {
+      // Insertion sort: rows are short.
+      for (std::uint32_t a = list.offset[i] + 1; a < list.offset[i + 1]; ++a)
+        for (std::uint32_t b = a; b > list.offset[i] && list.partner[b - 1] > list.partner[b]; --b) {
+          std::swap(list.partner[b - 1], list.partner[b]);
+          std::swap(list.shift[b - 1], list.shift[b]);
+        }
+      const bool i_mobile = is_mobile(ps.role[i]);
+      for (std::uint32_t e = list.offset[i]; e < list.offset[i + 1]; ++e) {
+        const std::uint32_t j = list.partner[e];
+        list.owner[e] = static_cast<std::uint32_t>(i);
+        list.meff[e] =
+            contact::HertzHistory::effective_mass(ps.mass[i], ps.mass[j], i_mobile, is_mobile(ps.role[j]));
       }
-    const bool i_mobile = is_mobile(ps.role[i]);
-    for (std::uint32_t e = list.offset[i]; e < list.offset[i + 1]; ++e) {
-      const std::uint32_t j = list.partner[e];
-      list.owner[e] = static_cast<std::uint32_t>(i);
-      list.meff[e] = contact::HertzHistory::effective_mass(ps.mass[i], ps.mass[j], i_mobile, is_mobile(ps.role[j]));
     }
   }
+  const std::size_t m = list.offset[n];
   list.shear.assign(m, contact::Shear{});
   list.touch.assign(m, 0);
   list.force.assign(m, contact::PairForce{});
@@ -154,6 +203,35 @@ void NeighborBuilder::build(const Particles& ps, VerletList& list) {
   list.rev_owner.resize(m);
   for (std::size_t j = 0; j < n; ++j)
     for (std::uint32_t r = list.rev_offset[j]; r < list.rev_offset[j + 1]; ++r) list.rev_owner[r] = static_cast<std::uint32_t>(j);
+}
+
+void carry_contacts(const VerletList& old, const std::vector<std::uint32_t>& new_slot, VerletList& list) {
+  // Old rows in parallel: distinct contacts land on distinct new entries.
+  const std::size_t n = old.offset.empty() ? 0 : old.offset.size() - 1;
+  std::size_t wanted = 0, found = 0;
+#pragma omp parallel for schedule(static) reduction(+ : wanted, found) if (use_threads(n))
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = old.offset[i]; k < old.offset[i + 1]; ++k) {
+      if (!old.touch[k]) continue;
+      ++wanted;
+      std::uint32_t a = new_slot[i], b = new_slot[old.partner[k]];
+      contact::Shear s = old.shear[k];  // of the owner relative to the partner
+      if (a > b) {  // the half list's owner is the lower slot
+        std::swap(a, b);
+        s = {-s.x, -s.y};
+      }
+      for (std::uint32_t e = list.offset[a]; e < list.offset[a + 1]; ++e)
+        if (list.partner[e] == b) {
+          list.shear[e] = s;
+          list.touch[e] = 1;
+          ++found;
+          break;
+        }
+    }
+  if (found != wanted)
+    throw Error(fmt::format("internal error: {} of {} touching contacts were not found after a "
+                            "neighbour rebuild (a grain moved more than half the skin?)",
+                            wanted - found, wanted));
 }
 
 void HistoryCarry::save(const Particles& ps, const VerletList& list) {

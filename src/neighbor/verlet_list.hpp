@@ -7,6 +7,7 @@
 // do not depend on the number of threads.
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "contact/hertz_history.hpp"
@@ -59,6 +60,7 @@ class NeighborBuilder {
 
  private:
   void make_grid(const Particles& ps);
+  std::pair<std::size_t, std::size_t> cell_xy(double x, double y) const;  // column, row
   std::size_t cell_of(double x, double y) const;
 
   GridParams p_;
@@ -68,10 +70,22 @@ class NeighborBuilder {
   std::vector<std::uint32_t> cell_of_slot_;
   std::vector<std::uint32_t> order_;
   std::vector<std::uint32_t> counts_;
+  struct Found {
+    std::uint32_t j;
+    double shift;
+  };
+  std::vector<std::vector<Found>> found_;  // per thread, reused by every build
 };
 
-// Keeps touching contacts' history across rebuilds and re-sorts: saved by
-// the stable id pair before a build, restored onto the new entries after it.
+// Moves the touching contacts' history of `old` onto `list`, built from the
+// same disks after a re-sort that took slot s to slot new_slot[s]: each
+// contact goes to the new entry of its pair, with its sign flipped where
+// the pair's owner changed. Every contact of `old` must be in `list` (the
+// pair was touching, so within the skin); throws otherwise.
+void carry_contacts(const VerletList& old, const std::vector<std::uint32_t>& new_slot, VerletList& list);
+
+// Keeps touching contacts' history by the stable id pair, for checkpoints:
+// saved from one list, restored onto another built in any storage order.
 class HistoryCarry {
  public:
   void save(const Particles& ps, const VerletList& list);

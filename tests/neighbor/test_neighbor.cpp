@@ -20,7 +20,10 @@
 #include <utility>
 #include <vector>
 
+#include <omp.h>
+
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 #include "core/particles.hpp"
 #include "neighbor/verlet_list.hpp"
 
@@ -202,6 +205,73 @@ TEST_P(RandomConfigs, ListMatchesBruteForce) {
   EXPECT_EQ(L2.offset, L.offset);
   EXPECT_EQ(L2.partner, L.partner);
   EXPECT_EQ(L2.shift, L.shift);
+
+  // So does building on three threads (rows collected per thread).
+  const int saved_threads = omp_get_max_threads();
+  const std::size_t saved_min = parallel_min_particles();
+  omp_set_num_threads(3);
+  parallel_min_particles() = 0;
+  VerletList L3;
+  b.build(ps, L3);
+  omp_set_num_threads(saved_threads);
+  parallel_min_particles() = saved_min;
+  EXPECT_EQ(L3.offset, L.offset);
+  EXPECT_EQ(L3.partner, L.partner);
+  EXPECT_EQ(L3.shift, L.shift);
+  EXPECT_EQ(L3.meff, L.meff);
+  EXPECT_EQ(L3.rev_entry, L.rev_entry);
+}
+
+// The history carried across a re-sort by slot (carry_contacts, what the
+// engine does at every rebuild) lands exactly where the carry by stable id
+// pair (HistoryCarry, what checkpoints use) puts it, sign flips included.
+TEST_P(RandomConfigs, CarryBySlotEqualsCarryById) {
+  const Config c = GetParam();
+  Particles ps = random_store(c);
+  NeighborBuilder b(GridParams{c.width, 0.3, max_radius(ps)});
+  VerletList old;
+  b.build(ps, old);
+  std::mt19937_64 rng(c.seed + 100);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (std::size_t k = 0; k < old.entries(); ++k)
+    if (k % 3 != 1) {
+      old.touch[k] = 1;
+      old.shear[k] = {u(rng), u(rng)};
+    }
+  neighbor::HistoryCarry by_id;
+  by_id.save(ps, old);
+
+  const std::vector<std::uint32_t> order = b.cell_order(ps);  // unsorted store: a real permutation
+  std::vector<std::uint32_t> new_slot(order.size());
+  for (std::uint32_t q = 0; q < order.size(); ++q) new_slot[order[q]] = q;
+  ps.permute(order);
+  VerletList a, expected;
+  b.build(ps, a);
+  b.build(ps, expected);
+  neighbor::carry_contacts(old, new_slot, a);
+  by_id.restore(ps, expected);
+  ASSERT_EQ(a.touch, expected.touch);
+  for (std::size_t k = 0; k < a.entries(); ++k) {
+    ASSERT_EQ(a.shear[k].x, expected.shear[k].x) << "entry " << k;
+    ASSERT_EQ(a.shear[k].y, expected.shear[k].y) << "entry " << k;
+  }
+  std::size_t flipped = 0;  // contacts whose owner was the partner before
+  for (std::size_t k = 0; k < old.entries(); ++k) flipped += old.touch[k] && new_slot[old.owner[k]] > new_slot[old.partner[k]];
+  if (c.n >= 150) {
+    EXPECT_GT(flipped, 0u) << "the test should see pairs whose owner changed";
+  }
+
+  // A contact with no entry in the new list is an error, not a lost history.
+  VerletList lacking;
+  b.build(ps, lacking);
+  for (std::size_t k = 0; k < lacking.entries(); ++k)
+    if (expected.touch[k]) {
+      lacking.partner[k] = static_cast<std::uint32_t>(ps.size());  // no slot has this number
+      break;
+    }
+  if (std::count(old.touch.begin(), old.touch.end(), 1) > 0) {
+    EXPECT_THROW(neighbor::carry_contacts(old, new_slot, lacking), Error);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
