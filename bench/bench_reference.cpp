@@ -33,8 +33,9 @@ int main(int argc, char** argv) {
   app.add_option("--depth", depth, "intruder depth h (the reference: 30)");
   app.add_option("--threads", threads, "thread counts to time");
   app.add_option("--cache", cache, "where the prepared bed is kept");
-  double skin = 0.3;
+  double skin = 0.3, velocity = 2.0;
   app.add_option("--skin", skin, "neighbour skin (the default configuration's: 0.3)");
+  app.add_option("--velocity", velocity, "intruder velocity, sqrt(d g) (the reference: 2)");
   int tiles = 1;
   app.add_option("--tiles", tiles, "side-by-side copies of the bed, each with its intruder (scene/tile.hpp)")
       ->check(CLI::Range(1, 1000));
@@ -48,8 +49,11 @@ int main(int argc, char** argv) {
   c.bed.cache = cache;
   c.intruder.shape = "S3";
   c.intruder.depth = depth;
-  c.intruder.velocity = 2.0;
+  c.intruder.velocity = velocity;
   c.time.skin = skin;
+  // As examples/quick.toml and paper.toml: at v = 20 genuine Hertz overlaps
+  // reach about 0.11 r (docs/campaigns.md); the guard does not fire at v = 2.
+  c.time.max_overlap = 0.25;
   std::string origin;
   auto bed = run::obtain_bed(c, {}, origin);
   if (tiles > 1) {
@@ -62,10 +66,10 @@ int main(int argc, char** argv) {
   }
   const auto ts = run::choose_time_step(c, c.intruder.velocity + c.time.impact_margin);
   const std::size_t n_grains = bed.particles.count(Role::Grain);
-  fmt::print("reference system: {} grains + {} wall + {} intruder disks, box {} d, S3 at h = {:.1f}, mu = 0.1, v = 2, "
+  fmt::print("reference system: {} grains + {} wall + {} intruder disks, box {} d, S3 at h = {:.1f}, mu = 0.1, v = {:g}, "
              "dt = {:.4g}; bed {}\n",
              n_grains, bed.particles.count(Role::Wall), bed.particles.count(Role::Intruder), bed.box_width,
-             bed.meta.value("depth", 0.0), ts.dt, origin);
+             bed.meta.value("depth", 0.0), velocity, ts.dt, origin);
   fmt::print("{:>7} {:>10} {:>12} {:>9} {:>9} {:>9} {:>9} {:>7}\n", "threads", "steps", "ns/grain-step", "pair%",
              "gather%", "neigh%", "integr%", "builds");
   for (int t : threads) {
