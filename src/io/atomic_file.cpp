@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <fmt/std.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -108,6 +109,25 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view b
                             errno_text(err)));
   }
   ::close(dfd);
+}
+
+std::vector<std::string> remove_stale_temporaries(const std::filesystem::path& dir) {
+  // ".<target>.tmp-<pid>-<hex salt>-<counter>", as temporary_name() makes them.
+  std::vector<std::string> removed;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    const auto at = name.rfind(".tmp-");
+    if (name.empty() || name[0] != '.' || at == std::string::npos || !e.is_regular_file(ec)) continue;
+    const char* first = name.data() + at + 5;
+    const char* last = name.data() + name.size();
+    long pid = 0;
+    const auto [end, err] = std::from_chars(first, last, pid);
+    if (err != std::errc{} || end == last || *end != '-' || pid <= 0) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive (or not ours to ask)
+    if (std::filesystem::remove(e.path(), ec)) removed.push_back(name);
+  }
+  return removed;
 }
 
 std::string read_file(const std::filesystem::path& path) {

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace dragdem::io {
 
@@ -24,6 +25,12 @@ namespace dragdem::io {
 // Error naming the path and the system's reason, removes the temporary file
 // and leaves the previous target untouched.
 void write_file_atomically(const std::filesystem::path& path, std::string_view bytes);
+
+// Removes, in `dir`, the temporary files write_file_atomically left behind
+// when its process was killed mid-write (SIGKILL, power loss): those named
+// as it names them whose process id is not a running process. Returns the
+// names removed. A temporary of a live process is never touched.
+std::vector<std::string> remove_stale_temporaries(const std::filesystem::path& dir);
 
 // The whole content of a file, byte for byte. Throws Error naming the path
 // when it is missing, a directory or unreadable.

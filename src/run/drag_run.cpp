@@ -500,6 +500,10 @@ Drag start_resume(const fs::path& dir, const RunOptions& opt) {
                             "finished run has final.ckpt and needs no resuming)",
                             dir.string()));
   auto ck = io::read_checkpoint(file);
+  // A run killed while writing leaves its temporary file behind; no one
+  // else will remove it.
+  for (const auto& name : io::remove_stale_temporaries(dir))
+    say(opt.quiet, fmt::format("[run] removed {}, left by an interrupted write", (dir / name).string()));
   if (ck.meta.value("kind", "") != "run" || !ck.meta.contains("run_state"))
     throw Error(fmt::format("{}: not a checkpoint of a drag run", file.string()));
   Drag d;

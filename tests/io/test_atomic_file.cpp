@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -148,6 +149,26 @@ TEST_F(AtomicFile, FailedWriteKeepsTheOldFileAndRemovesTheTemporary) {
   EXPECT_THAT(message, HasSubstr("File too large"));
   EXPECT_EQ(read_file(target), "old content");
   EXPECT_EQ(names(), std::vector<std::string>{"big.bin"});
+}
+
+TEST_F(AtomicFile, StaleTemporariesOfDeadProcessesAreRemovedOthersKept) {
+  // A process that has exited (and been reaped): its pid runs nothing now.
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  const std::string dead = ".checkpoint.ckpt.tmp-" + std::to_string(child) + "-3d69708d-2";
+  const std::string alive = ".checkpoint.ckpt.tmp-" + std::to_string(::getpid()) + "-3d69708d-0";
+  for (const std::string& name : {dead, alive, std::string("checkpoint.ckpt"), std::string(".notes.tmp-x-1"),
+                                  std::string(".a.tmp-") + std::to_string(child)})
+    spit(dir / name, "bytes");
+  EXPECT_EQ(remove_stale_temporaries(dir), std::vector<std::string>{dead});
+  std::vector<std::string> kept{alive, std::string(".a.tmp-") + std::to_string(child), ".notes.tmp-x-1",
+                                "checkpoint.ckpt"};
+  std::sort(kept.begin(), kept.end());
+  EXPECT_EQ(names(), kept);
+  EXPECT_EQ(remove_stale_temporaries(dir / "missing"), std::vector<std::string>{});
 }
 
 TEST_F(AtomicFile, ReadFileMissingNamesThePath) {
