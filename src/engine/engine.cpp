@@ -69,6 +69,16 @@ void Engine::resume(std::vector<double> x_build, std::vector<double> y_build,
   x_build_ = std::move(x_build);
   y_build_ = std::move(y_build);
   carry_.set_saved(std::move(contacts));
+  if (carry_.missing(ps_, list_) > 0) {
+    // Saved with a larger skin (a bed poured with another time.skin): some
+    // touching pair was beyond this skin at the last build, so that list
+    // cannot be rebuilt. Build from the current positions instead, where
+    // every saved pair touches.
+    built_ = false;
+    rebuild();
+    carry_.restore(ps_, list_);
+    return;
+  }
   carry_.restore(ps_, list_);
   kicks_.update(ps_, verlet_);
   built_ = true;

@@ -269,6 +269,18 @@ void HistoryCarry::restore(const Particles& ps, VerletList& list) const {
                             saved_.size() - found, saved_.size()));
 }
 
+std::size_t HistoryCarry::missing(const Particles& ps, const VerletList& list) const {
+  std::vector<std::uint64_t> present;
+  const std::size_t n = list.offset.empty() ? 0 : list.offset.size() - 1;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = list.offset[i]; k < list.offset[i + 1]; ++k)
+      present.push_back(key(ps.id[i], ps.id[list.partner[k]]));
+  std::sort(present.begin(), present.end());
+  std::size_t lost = 0;
+  for (const Saved& s : saved_) lost += !std::binary_search(present.begin(), present.end(), s.key);
+  return lost;
+}
+
 void HistoryCarry::set_saved(std::vector<Saved> s) {
   saved_ = std::move(s);
   std::sort(saved_.begin(), saved_.end(), [](const Saved& l, const Saved& r) { return l.key < r.key; });

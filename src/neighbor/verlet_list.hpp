@@ -90,6 +90,8 @@ class HistoryCarry {
  public:
   void save(const Particles& ps, const VerletList& list);
   void restore(const Particles& ps, VerletList& list) const;
+  // How many saved contacts have no entry in `list` (restore throws if any).
+  std::size_t missing(const Particles& ps, const VerletList& list) const;
   // For checkpoints: the saved contacts as (id_lo, id_hi, shear of lo relative to hi).
   struct Saved {
     std::uint64_t key;

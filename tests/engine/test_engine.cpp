@@ -137,6 +137,49 @@ TEST(Checkpoint, SaveLoadContinueEqualsRunningStraightThrough) {
   EXPECT_EQ(state_hash(resumed), state_hash(*straight));
 }
 
+TEST(Checkpoint, ResumesWithASmallerSkinThanTheSavingRun) {
+  // A bed saved by a run with skin 0.3 and continued with skin 0.02: the
+  // list of the saving run's last build cannot be rebuilt with that skin
+  // (pairs that touch now were farther apart then), so the engine builds
+  // from the current positions and keeps every contact's history.
+  auto e = small_engine();
+  e->set_intruder_velocity(2.0, 0);
+  for (int k = 0; k < 30000; ++k) e->step();
+  auto contacts = e->contacts();
+  ASSERT_GT(contacts.size(), 20u);
+  // The saving run's last build saw one grain of a touching pair 0.1 d
+  // away from where it is now (up to half of its skin, 0.15 d, is allowed).
+  std::vector<double> xb = e->x_build(), yb = e->y_build();
+  const auto& ps = e->particles();
+  const std::size_t a = ps.index_of_id(static_cast<std::uint32_t>(contacts.front().key >> 32));
+  const std::size_t b = ps.index_of_id(static_cast<std::uint32_t>(contacts.front().key & 0xffffffffu));
+  const std::size_t slot = is_mobile(ps.role[a]) ? a : b, other = slot == a ? b : a;
+  double ux = ps.x[slot] - ps.x[other], uy = ps.y[slot] - ps.y[other];
+  ux -= 16.0 * std::round(ux / 16.0);  // the periodic image
+  const double len = std::hypot(ux, uy);
+  xb[slot] = ps.x[slot] + 0.1 * ux / len;  // straight away from its partner
+  yb[slot] = ps.y[slot] + 0.1 * uy / len;
+  auto p = params_for(16);
+  p.skin = 0.02;
+  engine::Engine resumed(e->particles(), p);
+  resumed.set_step_count(e->step_count());
+  resumed.set_intruder_motion(e->intruder_motion());
+  resumed.resume(xb, yb, contacts);
+  auto sorted = [](std::vector<neighbor::HistoryCarry::Saved> v) {
+    std::sort(v.begin(), v.end(), [](const auto& l, const auto& r) { return l.key < r.key; });
+    return v;
+  };
+  const auto before = sorted(contacts), after = sorted(resumed.contacts());
+  ASSERT_EQ(after.size(), before.size());
+  for (std::size_t c = 0; c < before.size(); ++c) {
+    EXPECT_EQ(after[c].key, before[c].key);
+    EXPECT_EQ(after[c].s.x, before[c].s.x);
+    EXPECT_EQ(after[c].s.y, before[c].s.y);
+  }
+  for (int k = 0; k < 2000; ++k) resumed.step();
+  EXPECT_GT(resumed.list().touching(), 20u);
+}
+
 // One grain resting on a fixed disk, slightly off the top, under gravity
 // (overlap near the static one, so it does not bounce): it rolls and slides
 // off in one long contact, then falls free.
