@@ -236,20 +236,26 @@ void Engine::force_pass(bool update_history, bool final_kick) {
 #pragma omp parallel num_threads(threads) reduction(|| : exceeded)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    // Fewer threads than asked (inside another parallel region): even
+    // blocks. The results are the same for any split.
+    const bool balanced = nt == static_cast<std::size_t>(threads);
+    const std::size_t even_lo = n * t / nt, even_hi = n * (t + 1) / nt;
+    const std::size_t p_lo = balanced ? pair_split_[t] : even_lo, p_hi = balanced ? pair_split_[t + 1] : even_hi;
+    const std::size_t g_lo = balanced ? gather_split_[t] : even_lo, g_hi = balanced ? gather_split_[t + 1] : even_hi;
     if (simd_) {
       if (!packed_) {
-        const auto nt = static_cast<std::size_t>(omp_get_num_threads());
-        pack_rows(n * t / nt, n * (t + 1) / nt);
+        pack_rows(even_lo, even_hi);
 #pragma omp barrier
       }
-      exceeded = pair_rows_simd(pair_split_[t], pair_split_[t + 1], update_history);
+      exceeded = pair_rows_simd(p_lo, p_hi, update_history);
     } else {
-      exceeded = pair_rows(pair_split_[t], pair_split_[t + 1], batches_[t], update_history);
+      exceeded = pair_rows(p_lo, p_hi, batches_[t], update_history);
     }
 #pragma omp barrier
 #pragma omp master
     t_pair = Clock::now();
-    gather_rows(gather_split_[t], gather_split_[t + 1], final_kick);
+    gather_rows(g_lo, g_hi, final_kick);
   }
   packed_ = false;
   profile_.pair += std::chrono::duration<double>(t_pair - t0).count();

@@ -97,6 +97,20 @@ TEST(Determinism, FinalStateIdenticalForOneTwoAndThreeThreads) {
   EXPECT_NE(h1, run_hash(1, 40000, 3.0));
 }
 
+TEST(Determinism, StepsInsideAnotherParallelRegionGiveTheSameBits) {
+  // Inside an active parallel region the engine's own regions get one
+  // thread, not the two its row splits were made for.
+  Threads t(2);
+  auto straight = small_engine(), nested = small_engine();
+  straight->set_intruder_velocity(2.0, 0);
+  nested->set_intruder_velocity(2.0, 0);
+  for (int k = 0; k < 1000; ++k) straight->step();
+#pragma omp parallel num_threads(2)
+#pragma omp single
+  for (int k = 0; k < 1000; ++k) nested->step();
+  EXPECT_EQ(state_hash(*nested), state_hash(*straight));
+}
+
 TEST(Kernels, ListKernelAndPortablePathGiveTheSameBits) {
   // The AVX2 list kernel (contact/entry_kernel.hpp) against the portable
   // staged path, on 1 and 2 threads, through contacts forming and breaking
