@@ -26,6 +26,9 @@ build: deps
 demo: build
 	./build/release/dragdem run examples/demo.toml
 
+# The test presets set OMP_WAIT_POLICY=passive: ctest runs two threaded
+# tests at once on CI's two cores, and spinning OpenMP threads then slowed
+# them 3 to 10 times (CMakePresets.json).
 test: build
 	ctest --preset release -j $(JOBS)
 
