@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <omp.h>
 
 #include "contact/hertz_batch.hpp"
@@ -198,24 +199,26 @@ void Engine::balance(int threads) {
   // counts leave one thread waiting at the barrier.
   const auto& L = list_;
   const std::size_t n = ps_.size();
-  auto split = [&](auto&& weight, std::vector<std::size_t>& out) {
-    double total = 0;
-    for (std::size_t i = 0; i < n; ++i) total += weight(i);
+  std::vector<double> w(n);
+  auto split = [&](std::vector<std::size_t>& out) {
+    const double total = std::accumulate(w.begin(), w.end(), 0.0);
     out.assign(static_cast<std::size_t>(threads) + 1, n);
     out[0] = 0;
     double sum = 0;
     std::size_t t = 1;
     for (std::size_t i = 0; i < n && t < out.size() - 1; ++i) {
-      sum += weight(i);
+      sum += w[i];
       while (t < out.size() - 1 && sum >= total * static_cast<double>(t) / threads) out[t++] = i + 1;
     }
   };
-  split([&](std::size_t i) {
+  for (std::size_t i = 0; i < n; ++i) {
     double touching = 0;
     for (std::uint32_t k = L.offset[i]; k < L.offset[i + 1]; ++k) touching += L.touch[k];
-    return 2.8 * (L.offset[i + 1] - L.offset[i]) + 13.0 * touching;
-  }, pair_split_);
-  split([&](std::size_t i) { return 2.0 * (L.rev_offset[i + 1] - L.rev_offset[i]) + 1.0; }, gather_split_);
+    w[i] = 2.8 * (L.offset[i + 1] - L.offset[i]) + 13.0 * touching;
+  }
+  split(pair_split_);
+  for (std::size_t i = 0; i < n; ++i) w[i] = 2.0 * (L.rev_offset[i + 1] - L.rev_offset[i]) + 1.0;
+  split(gather_split_);
   split_threads_ = threads;
 }
 

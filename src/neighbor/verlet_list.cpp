@@ -42,13 +42,9 @@ void NeighborBuilder::make_grid(const Particles& ps) {
   ncy_ = static_cast<std::size_t>(std::floor((ymax - ymin_) / cell_h_)) + 1;
 }
 
-std::pair<std::size_t, std::size_t> NeighborBuilder::cell_xy(double x, double y) const {
-  return {static_cast<std::size_t>(std::clamp(std::floor(x / cell_w_), 0.0, double(ncx_ - 1))),
-          static_cast<std::size_t>(std::clamp(std::floor((y - ymin_) / cell_h_), 0.0, double(ncy_ - 1)))};
-}
-
 std::size_t NeighborBuilder::cell_of(double x, double y) const {
-  const auto [cx, cy] = cell_xy(x, y);
+  auto cx = static_cast<std::size_t>(std::clamp(std::floor(x / cell_w_), 0.0, double(ncx_ - 1)));
+  auto cy = static_cast<std::size_t>(std::clamp(std::floor((y - ymin_) / cell_h_), 0.0, double(ncy_ - 1)));
   return cy * ncx_ + cx;
 }
 
@@ -95,12 +91,12 @@ void NeighborBuilder::build(const Particles& ps, VerletList& list) {
   // Writes slot i's partners j > i (pairs within the cutoff) to out, in
   // stencil order, and returns their count. Every candidate is written and
   // only the count decides whether it stays: the tests' outcomes are too
-  // irregular for branches. No integer division either (a 64-bit idiv per
-  // cell visited cost more than the distance tests).
+  // irregular for branches. No integer division per cell visited either
+  // (a 64-bit idiv for each of the nine cost more than the distance tests).
   auto partners_of = [&](std::size_t i, Found* __restrict out) {
-    const auto [ux, uy] = cell_xy(x[i], y[i]);
     const auto nx = static_cast<std::ptrdiff_t>(ncx_);
-    const auto cx = static_cast<std::ptrdiff_t>(ux), cy = static_cast<std::ptrdiff_t>(uy);
+    const auto c = static_cast<std::ptrdiff_t>(cell_of_slot_[i]);
+    const std::ptrdiff_t cy = c / nx, cx = c - cy * nx;  // one division per slot, none per cell
     const bool i_mobile = is_mobile(role[i]);
     const double xi = x[i], yi = y[i], ri = rad[i];
     std::uint32_t count = 0;
@@ -247,8 +243,8 @@ void HistoryCarry::save(const Particles& ps, const VerletList& list) {
   std::sort(saved_.begin(), saved_.end(), [](const Saved& l, const Saved& r) { return l.key < r.key; });
 }
 
-void HistoryCarry::restore(const Particles& ps, VerletList& list) const {
-  if (saved_.empty()) return;
+std::size_t HistoryCarry::match(const Particles& ps, const VerletList& list, VerletList* write) const {
+  if (saved_.empty()) return 0;
   const std::size_t n = list.offset.size() - 1;
   std::size_t found = 0;
   for (std::size_t i = 0; i < n; ++i)
@@ -258,10 +254,17 @@ void HistoryCarry::restore(const Particles& ps, VerletList& list) const {
       auto it = std::lower_bound(saved_.begin(), saved_.end(), kk,
                                  [](const Saved& s, std::uint64_t v) { return s.key < v; });
       if (it == saved_.end() || it->key != kk) continue;
-      list.shear[k] = a < b ? it->s : contact::Shear{-it->s.x, -it->s.y};
-      list.touch[k] = 1;
+      if (write) {
+        write->shear[k] = a < b ? it->s : contact::Shear{-it->s.x, -it->s.y};
+        write->touch[k] = 1;
+      }
       ++found;
     }
+  return found;
+}
+
+void HistoryCarry::restore(const Particles& ps, VerletList& list) const {
+  const std::size_t found = match(ps, list, &list);
   // A touching pair is always within the skin, so it must be in the new list.
   if (found != saved_.size())
     throw Error(fmt::format("internal error: {} of {} touching contacts were not found after a "
@@ -270,15 +273,7 @@ void HistoryCarry::restore(const Particles& ps, VerletList& list) const {
 }
 
 std::size_t HistoryCarry::missing(const Particles& ps, const VerletList& list) const {
-  std::vector<std::uint64_t> present;
-  const std::size_t n = list.offset.empty() ? 0 : list.offset.size() - 1;
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::uint32_t k = list.offset[i]; k < list.offset[i + 1]; ++k)
-      present.push_back(key(ps.id[i], ps.id[list.partner[k]]));
-  std::sort(present.begin(), present.end());
-  std::size_t lost = 0;
-  for (const Saved& s : saved_) lost += !std::binary_search(present.begin(), present.end(), s.key);
-  return lost;
+  return saved_.size() - match(ps, list, nullptr);
 }
 
 void HistoryCarry::set_saved(std::vector<Saved> s) {

@@ -7,7 +7,6 @@
 // do not depend on the number of threads.
 #include <cstddef>
 #include <cstdint>
-#include <utility>
 #include <vector>
 
 #include "contact/hertz_history.hpp"
@@ -60,7 +59,6 @@ class NeighborBuilder {
 
  private:
   void make_grid(const Particles& ps);
-  std::pair<std::size_t, std::size_t> cell_xy(double x, double y) const;  // column, row
   std::size_t cell_of(double x, double y) const;
 
   GridParams p_;
@@ -106,6 +104,9 @@ class HistoryCarry {
   }
 
  private:
+  // The saved contacts that have an entry in `list`, counted, and (when
+  // `write` is not null) put into *write, which is `list`.
+  std::size_t match(const Particles& ps, const VerletList& list, VerletList* write) const;
   std::vector<Saved> saved_;
 };
 
