@@ -1,4 +1,5 @@
 """What the benchmark scripts (compare-lammps, scaling) print about where they ran."""
+import os
 import subprocess
 
 
@@ -18,6 +19,12 @@ def machine_and_tree():
     except OSError:
         pass
     simd = "AVX-512" if "avx512f" in flags else ("AVX2" if "avx2" in flags else "no AVX2")
-    r = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True, text=True)
-    tree = r.stdout.strip() if r.returncode == 0 and r.stdout.strip() else "unknown commit"
+    tree = "unknown commit"
+    try:  # the checkout this script is in, wherever it is run from; no git is no error
+        r = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True, text=True,
+                           cwd=os.path.dirname(os.path.abspath(__file__)))
+        if r.returncode == 0 and r.stdout.strip():
+            tree = r.stdout.strip()
+    except OSError:
+        pass
     return f"{model} ({simd})", tree
