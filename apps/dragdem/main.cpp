@@ -64,12 +64,12 @@ void print_summary(const nlohmann::json& s, const std::string& dir) {
   auto line = [&](const char* name, const char* key) {
     const auto& e = m.at(key);
     fmt::print("  {:<12} {:>10.4g} ± {:.2g}{}\n", name, e.at("mean").get<double>(), e.at("stderr").get<double>(),
-               e.at("plateau").get<bool>() ? "" : "  (no blocking plateau: the error may be underestimated; run longer)");
+               e.value("reliable", false) ? "" : "  (fewer than 50 effective samples: the error may be underestimated; run longer)");
   };
   line("drag F_D", "F_D");
   line("lift F_L", "F_L");
   line("contacts N", "N");
-  fmt::print("(mean ± standard error from block averaging; forces in rho g d^2)\n");
+  fmt::print("(mean ± standard error from the autocorrelation function; forces in rho g d^2)\n");
   fmt::print("outputs in {}/: config.toml, series.csv{}, summary.json, profile_theta.csv, final.ckpt\n", dir,
              fs::exists(fs::path(dir) / "series.csv.gz") ? ".gz" : "");
 }

@@ -1,2 +1,2 @@
 # Sources of the analysis layer.
-dragdem_layer(analysis SOURCES statistics.cpp fits.cpp DEPS dragdem_core)
+dragdem_layer(analysis SOURCES statistics.cpp steady_window.cpp fits.cpp DEPS dragdem_core)

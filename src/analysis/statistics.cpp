@@ -120,6 +120,8 @@ Estimate block_average(std::span<const double> x) {
   if (is_constant(x)) {
     e.blocks = x.size();
     e.plateau_found = true;
+    e.reliable = true;
+    e.effective_samples = static_cast<double>(e.samples);
     return e;
   }
 
@@ -133,6 +135,54 @@ Estimate block_average(std::span<const double> x) {
   const double ratio = chosen.std_error / levels.front().std_error;
   e.tau_int = 0.5 * ratio * ratio;
   e.plateau_found = found;
+  e.reliable = found;
+  e.effective_samples = static_cast<double>(e.samples) / (2.0 * e.tau_int);
+  return e;
+}
+
+namespace {
+
+double autocovariance(std::span<const double> x, double m, std::size_t lag) {
+  double s = 0.0;
+  for (std::size_t i = 0; i + lag < x.size(); ++i) s += (x[i] - m) * (x[i + lag] - m);
+  return s / static_cast<double>(x.size());
+}
+
+}  // namespace
+
+Estimate sequence_estimate(std::span<const double> x) {
+  require_samples(x, 2, "sequence_estimate");
+  Estimate e;
+  e.mean = mean(x);
+  e.samples = x.size();
+  const double n = static_cast<double>(x.size());
+  const double c0 = autocovariance(x, e.mean, 0);
+  if (c0 == 0.0) {
+    e.reliable = true;
+    e.effective_samples = n;
+    return e;
+  }
+  const std::size_t max_lag = x.size() / 4;
+  double sum = 0.0, previous = std::numeric_limits<double>::infinity();
+  std::size_t lags = 0;
+  bool ended = false;
+  for (std::size_t k = 0; 2 * k + 1 <= max_lag; ++k) {
+    const double g = std::min(previous, autocovariance(x, e.mean, 2 * k) + autocovariance(x, e.mean, 2 * k + 1));
+    if (g <= 0.0) {
+      ended = true;
+      break;
+    }
+    sum += g;
+    previous = g;
+    lags = 2 * k + 2;
+  }
+  const double var_mean = std::max(c0, 2.0 * sum - c0) / n;
+  e.std_error = std::sqrt(var_mean);
+  e.tau_int = 0.5 * var_mean * n / c0;
+  e.std_error_uncertainty = 0.5 * e.std_error * std::sqrt(2.0 * (2.0 * static_cast<double>(lags) + 1.0) / n);
+  e.effective_samples = n / (2.0 * e.tau_int);
+  e.blocks = x.size();
+  e.reliable = ended && e.effective_samples >= kMinEffectiveSamples;
   return e;
 }
 

@@ -44,6 +44,11 @@ struct Estimate {
   // short to block or too short for its own correlation time: std_error is
   // then likely an underestimate, and callers should say so.
   bool plateau_found = false;
+  // True when the error can be relied on: for block_average, plateau_found;
+  // for sequence_estimate, the series holds at least kMinEffectiveSamples
+  // effectively independent samples and the sequence ended before n / 4 lags.
+  bool reliable = false;
+  double effective_samples = 0;  // samples / (2 tau_int)
 };
 
 // One level of the blocking curve: the series averaged in non-overlapping
@@ -83,6 +88,23 @@ std::vector<BlockingLevel> blocking_curve(std::span<const double> x,
 // underestimate for correlated data. A constant series gives std_error 0.
 // Throws dragdem::Error when n < 2.
 Estimate block_average(std::span<const double> x);
+
+// Mean and standard error from the autocorrelation function, summed by
+// Geyer's initial monotone sequence estimator (C. J. Geyer 1992, "Practical
+// Markov chain Monte Carlo", Statistical Science 7:473, sec. 3.3): with the
+// autocovariances C_t (denominator n), the pair sums G_k = C_2k + C_2k+1 are
+// summed while positive, each capped at the one before, and
+// var(mean) = (2 sum G_k - C_0) / n, tau_int = var(mean) n / (2 C_0).
+// Unlike blocking it needs no plateau: on AR(1) series of only 100 to 1000
+// correlation times its errors are unbiased to about 10 % (test_statistics),
+// where the blocking of block_average, short of 32 blocks of 10 tau, falls
+// low. The one-sigma uncertainty of the error follows Sokal's
+// sqrt(2 (2M + 1) / n) for tau over the M lags summed, halved.
+// reliable: at least kMinEffectiveSamples effective samples and the sequence
+// ended before n / 4 lags. A constant series gives 0 (reliable). Throws
+// dragdem::Error when n < 2.
+inline constexpr double kMinEffectiveSamples = 50;
+Estimate sequence_estimate(std::span<const double> x);
 
 // block_average of x[start:], the steady state found by mser_truncation.
 // Throws dragdem::Error when start > x.size() or fewer than 2 samples remain.

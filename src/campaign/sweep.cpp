@@ -519,6 +519,9 @@ void Sweep::record_done(std::size_t i, const std::string& text, const json& summ
     event(ids_[i], ev, fmt::format("{:.3f} s", wall));
     update_results(i);
   });
+  // Fold the write-ahead log into the database file at once, so that the
+  // file alone (committed, copied) holds every finished case.
+  db_->exec("PRAGMA wal_checkpoint(PASSIVE)");
   status_[i] = "done";
   if (wall > 0 && cp_.cases[i].cost > 0) {
     rate_wall_ += wall;

@@ -197,6 +197,9 @@ const std::vector<Field>& fields() {
     v.push_back(optional_number("intruder", "x", 0, kInf, [](Config& c) -> std::optional<double>& { return c.intruder.x; }));
     v.push_back(number("intruder", "velocity", 0, 1000, false, [](Config& c) -> double& { return c.intruder.velocity; }));
     v.push_back(number("intruder", "travel", 0, kInf, true, [](Config& c) -> double& { return c.intruder.travel; }));
+    v.push_back(number("intruder", "target_error", 0, 1, false, [](Config& c) -> double& { return c.intruder.target_error; }));
+    v.push_back(number("intruder", "min_travel", 0, kInf, false, [](Config& c) -> double& { return c.intruder.min_travel; }));
+    v.push_back(number("intruder", "check_travel", 0, kInf, true, [](Config& c) -> double& { return c.intruder.check_travel; }));
     // [time]
     v.push_back(number("time", "dt", 0, 1, false, [](Config& c) -> double& { return c.time.dt; }));
     v.push_back(number("time", "contact_steps", 5, 1e6, false, [](Config& c) -> double& { return c.time.contact_steps; }));
@@ -253,6 +256,9 @@ void check_consistency(const Config& c, const std::string& src) {
   if (c.time.dt > 0 && c.output.sample_interval < c.time.dt)
     throw Error(fmt::format("{}: output.sample_interval = {} is shorter than time.dt = {}", src,
                             c.output.sample_interval, c.time.dt));
+  if (c.intruder.min_travel > c.intruder.travel)
+    throw Error(fmt::format("{}: intruder.min_travel = {} is longer than intruder.travel = {} (the maximum distance)",
+                            src, c.intruder.min_travel, c.intruder.travel));
   if (c.intruder.x && *c.intruder.x >= c.bed.width)
     throw Error(fmt::format("{}: intruder.x = {} is outside the box [0, bed.width = {})", src, *c.intruder.x,
                             c.bed.width));

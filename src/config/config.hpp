@@ -49,7 +49,13 @@ struct IntruderSection {
   std::optional<double> y;                   // absolute centre height instead of depth
   std::optional<double> x;                   // start position; default W/4
   double velocity = 2.0;                     // along +x (sqrt(d g))
-  double travel = 60;                        // distance dragged (d)
+  double travel = 60;                        // distance dragged (d); the maximum when target_error > 0
+  // Run length by target error (run/run_length.hpp): stop at the first check
+  // after min_travel where the steady state is found and the relative
+  // standard errors of F_D and N are at most target_error. 0: off.
+  double target_error = 0;
+  double min_travel = 0;                     // never stop before this distance (d)
+  double check_travel = 1;                   // distance between two checks (d)
 };
 
 struct TimeSection {

@@ -11,6 +11,7 @@
 #include <span>
 
 #include "analysis/statistics.hpp"
+#include "analysis/steady_window.hpp"
 #include "core/error.hpp"
 #include "core/random.hpp"
 #include "engine/engine.hpp"
@@ -20,6 +21,7 @@
 #include "io/table.hpp"
 #include "observe/intruder_probe.hpp"
 #include "run/progress.hpp"
+#include "run/run_length.hpp"
 #include "run/stop.hpp"
 
 namespace dragdem::run {
@@ -311,6 +313,8 @@ struct Recorder {
   std::int64_t chunk_samples = 1;
   std::vector<observe::ThetaHistogram> chunks;
 
+  analysis::DragSeries points() const { return {drag, lift, contacts, torque}; }
+
   void add(const observe::Sample& s) {
     series->row({s.t, s.x, s.drag, s.lift, s.torque, static_cast<double>(s.contacts)});
     acc[0] += s.drag;
@@ -356,9 +360,18 @@ struct Recorder {
   }
 };
 
-json estimate_json(const analysis::Estimate& e) {
-  return {{"mean", e.mean}, {"stderr", e.std_error}, {"tau_int_points", e.tau_int}, {"points", e.samples},
-          {"block_points", e.block_size}, {"plateau", e.plateau_found}};
+// The error reported is the autocorrelation estimate; blocking's is kept beside it.
+json estimate_json(const analysis::Estimate& e, const analysis::Estimate& blocked) {
+  return {{"mean", e.mean},
+          {"stderr", e.std_error},
+          {"stderr_uncertainty", e.std_error_uncertainty},
+          {"tau_int_points", e.tau_int},
+          {"effective_samples", e.effective_samples},
+          {"reliable", e.reliable},
+          {"points", e.samples},
+          {"stderr_blocking", blocked.std_error},
+          {"block_points", blocked.block_size},
+          {"plateau", blocked.plateau_found}};
 }
 
 void write_profile(const fs::path& file, const std::vector<observe::ThetaHistogram>& chunks,
@@ -403,7 +416,9 @@ struct Drag {
   std::unique_ptr<io::DumpWriter> dump;
   json meta;  // carried into every checkpoint of the run
   std::string origin;
-  std::int64_t step0 = 0, total_steps = 0;
+  std::int64_t step0 = 0, total_steps = 0;  // total_steps: the maximum travel's
+  RunLength length;                         // when to check the errors, and against what
+  std::int64_t checks = 0;                  // error checks made (this invocation and before)
   std::size_t grains = 0;
 
   std::int64_t done() const { return e->step_count() - step0; }
@@ -416,7 +431,8 @@ struct Drag {
     rec.series->flush();
     if (dump) dump->flush();
     meta["run_state"] = {{"step0", step0}, {"total_steps", total_steps}, {"config", config::to_toml(c)},
-                         {"recorder", rec.state()}, {"dump_frames", dump ? dump->frames_written() : 0}};
+                         {"recorder", rec.state()}, {"dump_frames", dump ? dump->frames_written() : 0},
+                         {"checks", checks}};
     io::write_checkpoint(file, checkpoint_of(*e, meta));
   }
 };
@@ -489,6 +505,7 @@ Drag start_fresh(config::Config c, const RunOptions& opt) {
   d.rec.stats_bin = c.output.stats_bin;
   const std::int64_t expected = d.total_steps / d.ts.steps_per_sample;
   d.rec.chunk_samples = std::max<std::int64_t>(d.rec.stats_bin, (expected / 200 / d.rec.stats_bin + 1) * d.rec.stats_bin);
+  d.length = run_length(c.intruder, d.ts.dt, d.ts.steps_per_sample, d.rec.stats_bin);
   open_outputs(d, 0);
   return d;
 }
@@ -524,15 +541,26 @@ Drag start_resume(const fs::path& dir, const RunOptions& opt) {
   d.e = engine_from(std::move(ck), ep);
   d.probe = std::make_unique<observe::IntruderProbe>(intruder, d.e->particles().size(), d.c.output.theta_bins);
   d.rec.restore(rs.at("recorder"));
+  d.length = run_length(d.c.intruder, d.ts.dt, d.ts.steps_per_sample, d.rec.stats_bin);
+  d.checks = rs.value("checks", std::int64_t{0});
   open_outputs(d, d.rec.samples);
   say(opt.quiet, fmt::format("[run] resuming {} at step {} of {} ({} samples kept)", dir.string(), d.done(),
                              d.total_steps, d.rec.samples));
   return d;
 }
 
-enum class Outcome { Finished, Interrupted, Failed };
+bool finished(StopReason r) { return r == StopReason::TargetReached || r == StopReason::MaxTravel; }
 
-Outcome drag_loop(Drag& d, const RunOptions& opt, std::string& failure, double& output_seconds) {
+// At a check step: whether the errors are small enough to stop now.
+bool target_reached(Drag& d, std::int64_t k) {
+  const auto& L = d.length;
+  if (L.check_steps <= 0 || k % L.check_steps != 0 || k < L.min_steps || k >= d.total_steps) return false;
+  ++d.checks;
+  const auto w = analysis::steady_window(d.rec.points());
+  return w && check(*w, L.target_error).stop;
+}
+
+StopReason drag_loop(Drag& d, const RunOptions& opt, std::string& failure, double& output_seconds) {
   const auto& c = d.c;
   Progress progress("drag", d.total_steps, d.ts.dt, d.grains, opt.quiet ? 0.0 : c.output.progress_every);
   auto last_ckpt = std::chrono::steady_clock::now();
@@ -549,6 +577,10 @@ Outcome drag_loop(Drag& d, const RunOptions& opt, std::string& failure, double& 
         d.rec.add(s);
         output_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
+      if (target_reached(d, k)) {
+        progress.finish(k - first + 1);
+        return StopReason::TargetReached;
+      }
       if (d.dump && k % c.output.dump_every == 0) write_dump(*d.dump, *d.e);
       const bool by_steps = c.output.checkpoint_steps > 0 && k % c.output.checkpoint_steps == 0;
       const bool by_time = c.output.checkpoint_every > 0 &&
@@ -562,20 +594,35 @@ Outcome drag_loop(Drag& d, const RunOptions& opt, std::string& failure, double& 
       if (stop_requested() || (opt.stop_at_step && k == *opt.stop_at_step)) {
         if (k < d.total_steps) {
           d.save(d.dir / "checkpoint.ckpt");
-          return Outcome::Interrupted;
+          return StopReason::Interrupted;
         }
       }
       progress.update(k - first + 1);
     }
   } catch (const SimulationError& err) {
     failure = err.what();
-    return Outcome::Failed;
+    return StopReason::Failed;
   }
   progress.finish(d.total_steps - first + 1);
-  return Outcome::Finished;
+  return StopReason::MaxTravel;
 }
 
-json summarize(Drag& d, Outcome outcome, const std::string& failure, double wall, std::int64_t steps_run,
+json stop_json(const Drag& d, StopReason reason, const std::optional<analysis::SteadyWindow>& w) {
+  const auto& in = d.c.intruder;
+  json j = {{"reason", to_string(reason)}, {"travel", static_cast<double>(d.done()) * d.ts.dt * in.velocity},
+            {"max_travel", in.travel}, {"target_error", in.target_error}, {"checks", d.checks}};
+  if (in.target_error > 0) {
+    j["min_travel"] = in.min_travel;
+    j["check_travel"] = static_cast<double>(d.length.check_steps) * d.ts.dt * in.velocity;
+  }
+  if (w) {
+    j["rel_error_F_D"] = relative_error(w->drag);
+    j["rel_error_N"] = relative_error(w->contacts);
+  }
+  return j;
+}
+
+json summarize(Drag& d, StopReason outcome, const std::string& failure, double wall, std::int64_t steps_run,
                double output_seconds) {
   const auto& c = d.c;
   const auto& rec = d.rec;
@@ -606,29 +653,27 @@ json summarize(Drag& d, Outcome outcome, const std::string& failure, double wall
   const auto& pr = d.e->profile();
   summary["profile_seconds"] = {{"integrate", pr.integrate}, {"neighbor", pr.neighbor}, {"pair", pr.pair},
                                 {"gather", pr.gather}, {"output", output_seconds}, {"neighbor_builds", pr.builds}};
-  summary["status"] = outcome == Outcome::Finished ? "ok" : outcome == Outcome::Interrupted ? "interrupted" : "failed";
+  summary["status"] = finished(outcome) ? "ok" : outcome == StopReason::Interrupted ? "interrupted" : "failed";
   if (!failure.empty()) summary["error"] = failure;
   json stats;
-  if (rec.drag.size() >= 8) {
-    auto ss = analysis::mser_truncation(rec.drag);
-    const std::int64_t first_sample = static_cast<std::int64_t>(ss.start) * rec.stats_bin;
-    // MSER can accept a slow transient; a Geweke drift test on the kept part catches it.
-    const std::span<const double> kept(rec.drag.data() + ss.start, rec.drag.size() - ss.start);
-    const double drift = kept.size() >= 20 ? analysis::drift_z(kept) : 0.0;
-    if (std::fabs(drift) > 3) ss.reached = false;
-    summary["steady_state"] = {{"reached", ss.reached}, {"drift_z", drift}, {"start_sample", first_sample},
+  const auto w = analysis::steady_window(rec.points());
+  if (w) {
+    const std::int64_t first_sample = static_cast<std::int64_t>(w->start) * rec.stats_bin;
+    summary["steady_state"] = {{"reached", w->reached}, {"drift_z", w->drift_z}, {"start_sample", first_sample},
                                {"start_time", static_cast<double>(first_sample * ts.steps_per_sample) * ts.dt},
                                {"end_time", static_cast<double>(rec.samples * ts.steps_per_sample) * ts.dt},
                                {"method", "MSER-5 on the drag and a Geweke drift test (|z| <= 3) on what it keeps; means "
-                                          "with block-averaged standard errors"}};
-    stats["F_D"] = estimate_json(analysis::steady_mean(rec.drag, ss.start));
-    stats["F_L"] = estimate_json(analysis::steady_mean(rec.lift, ss.start));
-    stats["N"] = estimate_json(analysis::steady_mean(rec.contacts, ss.start));
-    stats["torque"] = estimate_json(analysis::steady_mean(rec.torque, ss.start));
+                                          "with standard errors from the autocorrelation function (Geyer's initial "
+                                          "monotone sequence); stderr_blocking: the block-averaged error, for comparison"}};
+    stats["F_D"] = estimate_json(w->drag, w->drag_blocked);
+    stats["F_L"] = estimate_json(w->lift, w->lift_blocked);
+    stats["N"] = estimate_json(w->contacts, w->contacts_blocked);
+    stats["torque"] = estimate_json(w->torque, w->torque_blocked);
     write_profile(d.dir / "profile_theta.csv", rec.chunks, rec.chunk_samples, first_sample, c.output.theta_bins);
   } else {
     summary["steady_state"] = {{"reached", false}, {"reason", "fewer than 8 statistics points: run longer"}};
   }
+  summary["stop"] = stop_json(d, outcome, w);
   summary["means"] = stats;
   return summary;
 }
@@ -657,26 +702,35 @@ nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
                              d.c.run.name, d.probe->intruder().shape.id, d.c.intruder.velocity,
                              d.c.material.contact.mu, d.meta.value("depth", 0.0), d.c.intruder.travel, d.total_steps,
                              d.ts.dt, d.ts.source, d.origin));
+  if (d.length.target_error > 0)
+    say(opt.quiet, fmt::format("[run] the travel is a maximum: the run stops at the first check (every {:.3g} d) after "
+                               "{} d where F_D and N are steady with relative errors <= {}",
+                               static_cast<double>(d.length.check_steps) * d.ts.dt * d.c.intruder.velocity,
+                               d.c.intruder.min_travel, d.c.intruder.target_error));
 
   const auto t0 = std::chrono::steady_clock::now();
   const std::int64_t done_before = d.done();
   std::string failure;
   double output_seconds = 0;
-  const Outcome outcome = drag_loop(d, opt, failure, output_seconds);
+  const StopReason outcome = drag_loop(d, opt, failure, output_seconds);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   d.rec.series->close();
   if (d.dump) d.dump->close();
   auto summary = summarize(d, outcome, failure, wall, d.done() - done_before, output_seconds);
-  if (outcome == Outcome::Finished) {
+  if (outcome == StopReason::TargetReached)
+    say(opt.quiet, fmt::format("[run] target reached after {:.4g} d of {} d: relative errors F_D {:.3g}, N {:.3g}",
+                               summary["stop"]["travel"].get<double>(), d.c.intruder.travel,
+                               summary["stop"].value("rel_error_F_D", 0.0), summary["stop"].value("rel_error_N", 0.0)));
+  if (finished(outcome)) {
     d.save(d.dir / "final.ckpt");
     fs::remove(d.dir / "checkpoint.ckpt");
   }
   io::write_file_atomically(d.dir / "summary.json", summary.dump(2) + "\n");
-  if (outcome == Outcome::Interrupted)
+  if (outcome == StopReason::Interrupted)
     throw Interrupted(fmt::format("interrupted at step {} of {}; the state is saved in {}. Resume with:\n  dragdem run "
                                   "--resume {}",
                                   d.done(), d.total_steps, (d.dir / "checkpoint.ckpt").string(), d.dir.string()));
-  if (outcome == Outcome::Failed)
+  if (outcome == StopReason::Failed)
     throw SimulationError(failure + fmt::format("\nThe outputs so far are in {}; the last good checkpoint (if any) is "
                                                 "{}.",
                                                 d.dir.string(), (d.dir / "checkpoint.ckpt").string()));
