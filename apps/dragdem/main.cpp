@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "core/error.hpp"
 #include "fmt/format.h"
 #include "io/checkpoint.hpp"
+#include "campaign/estimate.hpp"
 #include "campaign/sweep.hpp"
 #include "report/report.hpp"
 #include "run/drag_run.hpp"
@@ -123,6 +125,13 @@ int main(int argc, char** argv) {
   sweep->add_option("-j,--jobs", sweep_opt.jobs, "cases run at once (default: campaign.jobs, else all cores)")
       ->check(CLI::Range(0, 1024));
   sweep->add_flag("-q,--quiet", sweep_opt.quiet, "no progress lines");
+  bool sweep_estimate = false;
+  campaign::EstimateOptions est_opt;
+  sweep->add_flag("--estimate", sweep_estimate,
+                  "print what the campaign (what is left of it) will cost, in grain-steps and hours, and run nothing");
+  sweep->add_option("--ns-per-grain-step", est_opt.ns_per_grain_step,
+                    "speed of one case on one thread for --estimate (default 45, measured on the reference bed)")
+      ->check(CLI::PositiveNumber);
 
   std::string an_db, an_out;
   auto* analyze = app.add_subcommand("analyze", "the paper's tables and fits from a campaign database");
@@ -229,6 +238,11 @@ int main(int argc, char** argv) {
                  "run it with: cd {} && lmp -in {}\n",
                  ex.data.string(), ex.script.string(), ex.grains, ex.wall, ex.intruder, ex.dt, ex.steps, exp_out,
                  ex.script.filename().string());
+    } else if (*sweep && sweep_estimate) {
+      const auto cp = campaign::load_campaign(sweep_file);
+      std::ostringstream os;
+      campaign::print_estimate(os, cp, campaign::done_case_dirs(cp.database()), est_opt);
+      fmt::print("{}", os.str());
     } else if (*sweep) {
       sweep_opt.program = fs::canonical("/proc/self/exe");
       return campaign::run_sweep(sweep_file, sweep_opt);

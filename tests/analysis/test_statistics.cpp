@@ -211,6 +211,61 @@ TEST(BlockAverage, TooShortForItsCorrelationIsFlagged) {
   EXPECT_EQ(e.blocks, 32u);
 }
 
+// ------------------------------------------- autocorrelation (sequence) errors
+
+// The study's series are short for their correlation: 100 to 1000 tau. On
+// such AR(1) series the sequence estimator's error must be unbiased (median
+// within 12 % of the exact SE) and never far off (each in [0.5, 1.7]), where
+// blocking, short of its 32 blocks of 10 tau, falls low.
+class SequenceAr1 : public ::testing::TestWithParam<double> {};
+
+TEST_P(SequenceAr1, MatchesTheExactStandardErrorOnShortSeries) {
+  const double phi = GetParam();
+  const double tau = ar1_true_tau(phi);
+  for (double spans : {100.0, 300.0, 1000.0}) {
+    const auto n = static_cast<std::size_t>(spans * tau);
+    std::vector<double> ratios, blocked;
+    for (std::uint64_t series = 0; series < 40; ++series) {
+      const std::vector<double> x = ar1(phi, n, 7000 * n + series);
+      const Estimate e = sequence_estimate(x);
+      const double ratio = e.std_error / ar1_true_se(phi, n);
+      EXPECT_GT(ratio, 0.5) << "phi " << phi << " n " << n << " series " << series;
+      EXPECT_LT(ratio, 1.7) << "phi " << phi << " n " << n << " series " << series;
+      EXPECT_NEAR(e.effective_samples, static_cast<double>(n) / (2 * e.tau_int), 1e-9 * n);
+      ratios.push_back(ratio);
+      blocked.push_back(block_average(x).std_error / ar1_true_se(phi, n));
+    }
+    EXPECT_NEAR(median(ratios), 1.0, 0.12) << "phi " << phi << " spans " << spans << " tau";
+    EXPECT_GT(median(ratios), median(blocked) - 0.02) << "phi " << phi << " spans " << spans << " tau";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Phi, SequenceAr1, ::testing::Values(0.5, 0.9, 0.98));
+
+TEST(SequenceEstimate, IidNoiseAndItsReliability) {
+  Normal normal(77);
+  std::vector<double> x(4096);
+  for (double& v : x) v = 1.0 + 3.0 * normal();
+  const Estimate e = sequence_estimate(x);
+  EXPECT_NEAR(e.std_error / (3.0 / std::sqrt(4096.0)), 1.0, 0.1);
+  EXPECT_NEAR(e.tau_int, 0.5, 0.1);
+  EXPECT_TRUE(e.reliable);
+  // 2000 samples of tau = 50: about 20 effective samples, too few to trust.
+  const Estimate short_one = sequence_estimate(ar1(0.98, 2000, 3));
+  EXPECT_LT(short_one.effective_samples, kMinEffectiveSamples);
+  EXPECT_FALSE(short_one.reliable);
+  const Estimate flat = sequence_estimate(std::vector<double>(100, 4.0));
+  EXPECT_EQ(flat.std_error, 0.0);
+  EXPECT_TRUE(flat.reliable);
+  EXPECT_THROW(sequence_estimate(std::vector<double>(1, 1.0)), dragdem::Error);
+}
+
+TEST(SequenceEstimate, ADriftNeverEndsTheSequenceAndIsNotReliable) {
+  std::vector<double> x(4000);
+  for (std::size_t t = 0; t < x.size(); ++t) x[t] = 0.01 * static_cast<double>(t);
+  EXPECT_FALSE(sequence_estimate(x).reliable);
+}
+
 // ---------------------------------------------------------------- MSER
 
 // Bias of the mean of x[start:] that a deterministic transient leaves in.

@@ -249,7 +249,7 @@ TEST(CampaignParse, SmokeExpandsIntoItsCases) {
 }
 
 TEST(CampaignParse, EveryPresetIsValid) {
-  for (const char* f : {"smoke.toml", "quick.toml", "paper.toml"}) {
+  for (const char* f : {"smoke.toml", "quick.toml", "paper.toml", "study.toml", "replicas.toml"}) {
     SCOPED_TRACE(f);
     campaign::Campaign cp;
     ASSERT_NO_THROW(cp = campaign::load_campaign(kExamples / f));

@@ -1,0 +1,108 @@
+#include "campaign/estimate.hpp"
+
+#include <algorithm>
+#include <map>
+#include <ostream>
+#include <set>
+#include <tuple>
+
+#include "campaign/database.hpp"
+#include "fmt/format.h"
+#include "run/drag_run.hpp"
+
+namespace dragdem::campaign {
+namespace {
+
+struct CaseCost {
+  double steps_max = 0, steps_min = 0;
+};
+
+CaseCost case_cost(const Case& c) {
+  const auto& in = c.config.intruder;
+  const auto ts = run::choose_time_step(c.config, in.velocity + c.config.time.impact_margin);
+  const double per_d = 1.0 / (in.velocity * ts.dt);
+  CaseCost k;
+  k.steps_max = in.travel * per_d;
+  k.steps_min = (in.target_error > 0 ? std::max(in.min_travel, in.check_travel) : in.travel) * per_d;
+  return k;
+}
+
+double bed_steps(const Case& c, const EstimateOptions& opt) {
+  // The pour's dt is the contact time at the fall speed; the drag's at v = 1 is close enough.
+  const auto ts = run::choose_time_step(c.config, 2.0 + c.config.time.impact_margin);
+  return opt.settle_time / ts.dt;
+}
+
+double hours(double grain_steps, double ns) { return grain_steps * ns * 1e-9 / 3600; }
+
+}  // namespace
+
+std::vector<std::string> done_case_dirs(const std::filesystem::path& db) {
+  std::vector<std::string> dirs;
+  if (!std::filesystem::exists(db)) return dirs;
+  Database d(db, false);
+  auto st = d.prepare("SELECT dir FROM cases WHERE status = 'done'");
+  while (st.step()) dirs.push_back(st.text(0));
+  return dirs;
+}
+
+CampaignCost estimate(const Campaign& cp, const std::vector<std::string>& done_dirs, const EstimateOptions& opt) {
+  const std::set<std::string> done(done_dirs.begin(), done_dirs.end());
+  CampaignCost t;
+  std::set<std::string> beds;
+  for (const auto& c : cp.cases) {
+    ++t.cases;
+    if (done.count(c.dir)) continue;
+    ++t.cases_left;
+    const auto k = case_cost(c);
+    const double n = c.config.bed.grains;
+    t.grain_steps_max += k.steps_max * n;
+    t.grain_steps_min += k.steps_min * n;
+    if (k.steps_max * n > t.longest_case_grain_steps) {
+      t.longest_case_grain_steps = k.steps_max * n;
+      t.longest_case_steps = k.steps_max;
+    }
+    if (!c.bed_file.empty() && beds.insert(c.bed_key).second) t.bed_grain_steps += bed_steps(c, opt) * n;
+  }
+  t.beds = beds.size();
+  return t;
+}
+
+void print_estimate(std::ostream& out, const Campaign& cp, const std::vector<std::string>& done_dirs,
+                    const EstimateOptions& opt) {
+  const std::set<std::string> done(done_dirs.begin(), done_dirs.end());
+  // Per series and velocity: the cases left and their grain-steps.
+  std::map<std::tuple<std::string, double>, std::tuple<int, double, double, double>> rows;
+  for (const auto& c : cp.cases) {
+    if (done.count(c.dir)) continue;
+    const auto k = case_cost(c);
+    auto& [n, gmax, gmin, travel] = rows[{c.series, c.velocity}];
+    ++n;
+    gmax += k.steps_max * c.config.bed.grains;
+    gmin += k.steps_min * c.config.bed.grains;
+    travel = std::max(travel, c.config.intruder.travel);
+  }
+  const double ns = opt.ns_per_grain_step;
+  out << fmt::format("{}: cost estimate at {} ns per grain-step on one thread\n", cp.name, ns);
+  out << fmt::format("{:<10} {:>6} {:>6} {:>11} {:>12} {:>12}\n", "series", "v", "cases", "max travel",
+                     "core-h (max)", "core-h (min)");
+  for (const auto& [key, r] : rows) {
+    const auto& [n, gmax, gmin, travel] = r;
+    out << fmt::format("{:<10} {:>6g} {:>6} {:>11g} {:>12.2f} {:>12.2f}\n", std::get<0>(key), std::get<1>(key), n,
+                       travel, hours(gmax, ns), hours(gmin, ns));
+  }
+  const auto t = estimate(cp, done_dirs, opt);
+  const int cores = std::max(1, (cp.jobs > 0 ? cp.jobs : 1) * cp.threads_per_case);
+  out << fmt::format(
+      "{} cases ({} left), {} beds to pour (about {:.2f} core-h at t = {} each)\n"
+      "drag: {:.3g} grain-steps at the maximum travel ({:.1f} core-h), {:.3g} if every run stopped at min_travel "
+      "({:.1f} core-h)\n"
+      "longest case: {:.3g} steps, {:.1f} core-h\n"
+      "on {} cores ({} jobs x {} threads): {:.1f} h at most, {:.1f} h at least, beds included\n",
+      t.cases, t.cases_left, t.beds, hours(t.bed_grain_steps, ns), opt.settle_time, t.grain_steps_max,
+      hours(t.grain_steps_max, ns), t.grain_steps_min, hours(t.grain_steps_min, ns), t.longest_case_steps,
+      hours(t.longest_case_grain_steps, ns), cores, cp.jobs, cp.threads_per_case,
+      hours(t.grain_steps_max + t.bed_grain_steps, ns) / cores, hours(t.grain_steps_min + t.bed_grain_steps, ns) / cores);
+}
+
+}  // namespace dragdem::campaign

@@ -1,0 +1,61 @@
+// `dragdem sweep --estimate`: the grain-steps and hours a campaign will cost.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "campaign/campaign.hpp"
+#include "campaign/estimate.hpp"
+#include "fmt/format.h"
+#include "run/drag_run.hpp"
+
+namespace {
+
+using namespace dragdem;
+namespace fs = std::filesystem;
+const fs::path kExamples = DRAGDEM_EXAMPLES;
+
+// travel / (v dt) steps of every case, by hand.
+double grain_steps(const campaign::Campaign& cp, bool at_min) {
+  double sum = 0;
+  for (const auto& c : cp.cases) {
+    const auto& in = c.config.intruder;
+    const double dt = run::choose_time_step(c.config, in.velocity + c.config.time.impact_margin).dt;
+    const double travel = at_min && in.target_error > 0 ? in.min_travel : in.travel;
+    sum += travel / (in.velocity * dt) * c.config.bed.grains;
+  }
+  return sum;
+}
+
+TEST(Estimate, SumsEveryCaseAtItsMaximumAndMinimumTravel) {
+  const auto cp = campaign::load_campaign(kExamples / "study.toml");
+  const auto t = campaign::estimate(cp, {}, {});
+  EXPECT_EQ(t.cases, cp.cases.size());
+  EXPECT_EQ(t.cases_left, cp.cases.size());
+  EXPECT_NEAR(t.grain_steps_max / grain_steps(cp, false), 1.0, 1e-12);
+  EXPECT_NEAR(t.grain_steps_min / grain_steps(cp, true), 1.0, 1e-12);
+  EXPECT_LT(t.grain_steps_min, t.grain_steps_max);
+  EXPECT_EQ(t.beds, 42u) << "21 (shape, mu) beds at h = 30 and 21 more for the depth series";
+}
+
+TEST(Estimate, DoneCasesCostNothing) {
+  const auto cp = campaign::load_campaign(kExamples / "smoke.toml");
+  const auto all = campaign::estimate(cp, {}, {});
+  const auto rest = campaign::estimate(cp, {cp.cases.front().dir}, {});
+  EXPECT_EQ(rest.cases_left, all.cases_left - 1);
+  EXPECT_LT(rest.grain_steps_max, all.grain_steps_max);
+  EXPECT_EQ(all.grain_steps_min, all.grain_steps_max) << "smoke has no target error: every run goes the full travel";
+}
+
+TEST(Estimate, PrintsTheHoursAtTheGivenSpeed) {
+  const auto cp = campaign::load_campaign(kExamples / "smoke.toml");
+  campaign::EstimateOptions o;
+  o.ns_per_grain_step = 1e9;  // one second per grain-step: the hours are the grain-steps / 3600
+  std::ostringstream os;
+  campaign::print_estimate(os, cp, {}, o);
+  const auto t = campaign::estimate(cp, {}, o);
+  EXPECT_NE(os.str().find("4 cases (4 left)"), std::string::npos) << os.str();
+  EXPECT_NE(os.str().find(fmt::format("({:.1f} core-h)", t.grain_steps_max / 3600)), std::string::npos) << os.str();
+}
+
+}  // namespace
