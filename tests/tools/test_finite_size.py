@@ -1,0 +1,89 @@
+"""tools/finite-size on a synthetic finite-size campaign with known trends.
+
+S1's drag exceeds S6's by an amount that grows with W (so drag_low's S1 > S6
+moves toward the paper), S7's lift falls below S6's as h grows (lift_s7_s6
+moves away), everything else is flat. The report must say so, the CSV must
+hold every case, and bad input is refused.
+"""
+import csv
+import importlib.util
+import json
+import os
+import sqlite3
+import subprocess
+import sys
+import tempfile
+import unittest
+
+TOOL = os.path.join(os.path.dirname(__file__), "..", "..", "tools", "finite-size")
+SYSTEMS = {"W50": (50, 30), "W100": (100, 30), "W200": (200, 30), "h10": (100, 10), "h60": (100, 60),
+           "h105": (100, 105)}
+
+
+def make_db(path):
+    con = sqlite3.connect(path)
+    con.execute("CREATE TABLE cases(series TEXT, shape TEXT, mu REAL, velocity REAL, depth REAL, status TEXT,"
+                " summary TEXT)")
+    for series, (W, h) in SYSTEMS.items():
+        for shape in ("S1", "S3", "S6", "S7"):
+            for v in (0.5, 2.0, 12.0):
+                fd = 100.0 + (W / 25.0 if shape == "S1" else 0.0)   # S1 - S6 = W / 25, error 1.41
+                fl = 5.0 - (h / 10.0 if shape == "S7" else 0.0) + (0 if shape != "S6" else -1.0)
+                s = {"means": {"F_D": {"mean": fd, "stderr": 1.0}, "F_L": {"mean": fl, "stderr": 0.5},
+                               "N": {"mean": 15.0, "stderr": 0.2}},
+                     "steady_state": {"reached": True}, "depth": h + 0.3, "stop": {"travel": 40}}
+                con.execute("INSERT INTO cases VALUES (?, ?, 0.1, ?, ?, 'done', ?)",
+                            (series, shape, v, float(h), json.dumps(s)))
+    con.commit()
+    con.close()
+
+
+class FiniteSize(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.TemporaryDirectory()
+        self.db = os.path.join(self.dir.name, "campaign.sqlite")
+        self.out = os.path.join(self.dir.name, "out")
+
+    def tearDown(self):
+        self.dir.cleanup()
+
+    def run_tool(self, *args):
+        return subprocess.run([sys.executable, TOOL, *args], capture_output=True, text=True)
+
+    def test_report_table_and_trends(self):
+        make_db(self.db)
+        p = self.run_tool(self.db, self.out)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        with open(os.path.join(self.out, "tables", "finite_size.csv")) as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual(len(rows), 6 * 4 * 3)
+        report = open(os.path.join(self.out, "REPORT.md")).read()
+        width = report[report.index("## Against W"):report.index("## Against h")]
+        depth = report[report.index("## Against h"):]
+        s1_s6 = [l for l in width.splitlines() if "v=0.5: F_D(S1) > F_D(S6)" in l][0]
+        self.assertIn("toward the paper", s1_s6)
+        self.assertIn("unresolved (z = 1.4)", s1_s6)   # W = 50: 2 / 1.41; W = 200: 8 / 1.41 holds
+        s7_s6 = [l for l in depth.splitlines() if "v=2: F_L(S7) > F_L(S6)" in l][0]
+        self.assertIn("away from the paper", s7_s6)
+        s6_neg = [l for l in width.splitlines() if "v=0.5: 0 > F_L(S6)" in l][0]
+        self.assertIn("fails", s6_neg)          # F_L(S6) = +4 everywhere
+        self.assertIn("unresolved within the errors", s6_neg)
+        if importlib.util.find_spec("matplotlib"):
+            self.assertTrue(os.path.getsize(os.path.join(self.out, "figures", "finite_size_width.png")) > 1000)
+
+    def test_bad_input_is_refused(self):
+        self.assertEqual(self.run_tool(os.path.join(self.dir.name, "none.sqlite"), self.out).returncode, 1)
+        con = sqlite3.connect(self.db)
+        con.execute("CREATE TABLE cases(series TEXT, shape TEXT, mu REAL, velocity REAL, depth REAL, status TEXT,"
+                    " summary TEXT)")
+        con.execute("INSERT INTO cases VALUES ('velocity', 'S1', 0.1, 1, 30, 'done', ?)",
+                    (json.dumps({"means": {q: {"mean": 1, "stderr": 1} for q in ("F_D", "F_L", "N")}}),))
+        con.commit()
+        con.close()
+        p = self.run_tool(self.db, self.out)
+        self.assertEqual(p.returncode, 1)
+        self.assertIn("not one of examples/finite-size.toml's", p.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
