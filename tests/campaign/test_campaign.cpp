@@ -249,7 +249,7 @@ TEST(CampaignParse, SmokeExpandsIntoItsCases) {
 }
 
 TEST(CampaignParse, EveryPresetIsValid) {
-  for (const char* f : {"smoke.toml", "quick.toml", "paper.toml", "study.toml", "replicas.toml"}) {
+  for (const char* f : {"smoke.toml", "quick.toml", "paper.toml", "study.toml", "replicas.toml", "finite-size.toml"}) {
     SCOPED_TRACE(f);
     campaign::Campaign cp;
     ASSERT_NO_THROW(cp = campaign::load_campaign(kExamples / f));
@@ -265,6 +265,33 @@ TEST(CampaignParse, EveryPresetIsValid) {
   EXPECT_GE(velocities.size(), 8u);
   EXPECT_EQ(*velocities.begin(), 0.1);
   EXPECT_EQ(*velocities.rbegin(), 20.0);
+}
+
+// Issue 18's study: 7 shapes x 3 frictions x at least 9 velocities from 0.1 to 20
+// in a 100 d box at h = 30, and the depth series h = 15 .. 60 at v = 1 and 5;
+// every run under the run-length control and shorter than the box.
+TEST(CampaignParse, TheStudyHasTheScaleAndCasesTheIssueAsks) {
+  const auto cp = campaign::load_campaign(kExamples / "study.toml");
+  std::set<std::string> shapes;
+  std::set<double> mus, velocities, depths, depth_velocities;
+  for (const auto& c : cp.cases) {
+    EXPECT_EQ(c.config.bed.width, 100.0);
+    EXPECT_GT(c.config.intruder.target_error, 0.0);
+    EXPECT_LT(c.config.intruder.travel, c.config.bed.width) << case_label(c) << ": would cross its own wake";
+    if (c.series == "velocity") {
+      EXPECT_EQ(c.depth, 30.0);
+      shapes.insert(c.shape), mus.insert(c.mu), velocities.insert(c.velocity);
+    } else {
+      EXPECT_EQ(c.series, "depth");
+      EXPECT_EQ(c.mu, 0.1);
+      depths.insert(c.depth), depth_velocities.insert(c.velocity);
+    }
+  }
+  EXPECT_EQ(shapes.size(), 7u);
+  EXPECT_EQ(mus, (std::set<double>{0.0, 0.1, 0.5}));
+  for (double v : {0.1, 0.5, 1.0, 2.0, 4.0, 8.0, 12.0, 16.0, 20.0}) EXPECT_TRUE(velocities.count(v)) << v;
+  EXPECT_EQ(depths, (std::set<double>{15.0, 30.0, 45.0, 60.0}));
+  EXPECT_EQ(depth_velocities, (std::set<double>{1.0, 5.0}));
 }
 
 TEST(CampaignParse, ReplicasGetTheirOwnSeedsAndBeds) {
