@@ -208,6 +208,12 @@ class Sweep {
   void progress(bool force);
   std::string where(std::size_t i) const { return case_label(cp_.cases[i]); }
   fs::path case_dir(std::size_t i) const { return cp_.output / cp_.cases[i].dir; }
+  fs::path partial_dir(std::size_t i) const { return case_dir(i).string() + ".partial"; }
+  std::string case_toml(std::size_t i) const {
+    return fmt::format("# case {} of campaign {} ({}), written by dragdem sweep\n{}", case_label(cp_.cases[i]),
+                       cp_.name, cp_.file.string(), cp_.cases[i].config_toml);
+  }
+  bool resumable(std::size_t i) const;
   void say(const std::string& s) const {
     if (!opt_.quiet) {
       fmt::print("{}\n", s);
@@ -351,7 +357,7 @@ void Sweep::recover() {
       ++retried;
     }
     if (status_[i] == "pending") {
-      remove_quietly(partial);
+      if (!resumable(i)) remove_quietly(partial);
       remove_quietly(failed);
       remove_quietly(dir);  // never recorded as done: not a result
     }
@@ -371,6 +377,12 @@ void Sweep::recover() {
                missing == 1 ? "it" : "them");
   if (reset) say(fmt::format("[sweep] {}: {} case{} left running by a stopped sweep will run again", cp_.name, reset,
                              reset == 1 ? "" : "s"));
+  int resuming = 0;
+  for (std::size_t i = 0; i < cp_.cases.size(); ++i) resuming += status_[i] == "pending" && resumable(i);
+  if (resuming)
+    say(fmt::format("[sweep] {}: {} interrupted case{} continue{} from {} checkpoint{}", cp_.name, resuming,
+                    resuming == 1 ? "" : "s", resuming == 1 ? "s" : "", resuming == 1 ? "its" : "their",
+                    resuming == 1 ? "" : "s"));
   if (adopted) say(fmt::format("[sweep] {}: {} case{} that finished as the last sweep stopped recorded", cp_.name,
                                adopted, adopted == 1 ? "" : "s"));
   if (retried) say(fmt::format("[sweep] {}: {} failed case{} will run again", cp_.name, retried, retried == 1 ? "" : "s"));
@@ -423,16 +435,31 @@ void Sweep::launch_prepare(std::size_t b) {
                   c.shape, c.mu, c.depth, c.config.run.seed, users, users == 1 ? "" : "s"));
 }
 
+// An interrupted case whose run left a checkpoint of this very case: it
+// continues from there (dragdem run --resume, bit-identical to an
+// uninterrupted run) instead of starting again.
+bool Sweep::resumable(std::size_t i) const {
+  const fs::path partial = partial_dir(i);
+  std::error_code ec;
+  if (!fs::exists(partial / "checkpoint.ckpt", ec) || !fs::exists(partial / "case.toml", ec)) return false;
+  try {
+    return io::read_file(partial / "case.toml") == case_toml(i);
+  } catch (const Error&) {
+    return false;
+  }
+}
+
 void Sweep::launch_case(std::size_t i) {
-  const auto& c = cp_.cases[i];
-  const fs::path dir = case_dir(i), partial = dir.string() + ".partial";
+  const fs::path partial = partial_dir(i);
+  const bool resume = resumable(i);
   db_->transaction([&] {
     db_->prepare("UPDATE cases SET status = 'running', attempts = attempts + 1, started = ?, finished = NULL, "
                  "wall_seconds = NULL, error = NULL WHERE id = ?")
         .bind(1, epoch_now())
         .bind(2, ids_[i])
         .run();
-    event(ids_[i], "started", fmt::format("pid of the sweep {}", ::getpid()));
+    event(ids_[i], resume ? "resumed" : "started",
+          fmt::format("pid of the sweep {}{}", ::getpid(), resume ? "; from the checkpoint of an interrupted run" : ""));
   });
   status_[i] = "running";
   Child ch;
@@ -442,15 +469,17 @@ void Sweep::launch_case(std::size_t i) {
   ch.t0 = mono_now();
   ch.started = epoch_now();
   try {
-    remove_quietly(partial);
-    fs::create_directories(partial);
-    io::write_file_atomically(partial / "case.toml",
-                              fmt::format("# case {} of campaign {} ({}), written by dragdem sweep\n{}", case_label(c),
-                                          cp_.name, cp_.file.string(), c.config_toml));
-    ch.pid = spawn(opt_.program,
-                   {"run", (partial / "case.toml").string(), "-o", partial.string(), "-q", "-j",
-                    std::to_string(cp_.threads_per_case)},
-                   ch.log);
+    if (resume) {
+      ch.pid = spawn(opt_.program, {"run", "--resume", partial.string(), "-q"}, ch.log);
+    } else {
+      remove_quietly(partial);
+      fs::create_directories(partial);
+      io::write_file_atomically(partial / "case.toml", case_toml(i));
+      ch.pid = spawn(opt_.program,
+                     {"run", (partial / "case.toml").string(), "-o", partial.string(), "-q", "-j",
+                      std::to_string(cp_.threads_per_case)},
+                     ch.log);
+    }
   } catch (const Error& e) {
     record_failed(i, fmt::format("could not start the case: {}", e.what()), epoch_now(), 0);
     return;
@@ -582,10 +611,11 @@ void Sweep::finished_case(const Child& ch, const ExitStatus& st) {
     return;
   }
   if (interrupted) {
-    remove_quietly(ch.partial);
+    const bool keep = resumable(i);
+    if (!keep) remove_quietly(ch.partial);
     db_->transaction([&] {
       db_->prepare("UPDATE cases SET status = 'pending', started = NULL WHERE id = ?").bind(1, ids_[i]).run();
-      event(ids_[i], "interrupted", st.describe());
+      event(ids_[i], "interrupted", st.describe() + (keep ? "; its checkpoint is kept and the case resumes from it" : ""));
     });
     status_[i] = "pending";
     if (!stopping_) begin_stop(st.exited ? SIGINT : st.signal, fmt::format("case {} was stopped ({})", where(i), st.describe()));

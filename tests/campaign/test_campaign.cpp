@@ -663,11 +663,55 @@ TEST_F(Sweep, InterruptedWithSigintStopsItsCasesAndResumes) {
     EXPECT_GE(d.count("SELECT count(*) FROM events WHERE event = 'interrupted'"), 1);
     EXPECT_EQ(d.text("PRAGMA integrity_check"), "ok");
   }
+  // An interrupted case keeps its .partial directory only with the
+  // checkpoint its run wrote on the signal, and continues from it.
+  int kept = 0;
   for (const auto& e : fs::recursive_directory_iterator(out()))
-    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+    if (e.path().extension() == ".partial") {
+      ++kept;
+      EXPECT_TRUE(fs::exists(e.path() / "checkpoint.ckpt")) << e.path();
+    }
   const auto r = sweep(f, "-q");
   ASSERT_EQ(r.code, 0) << r;
   expect_complete(out(), 4);
+  Db d(db());
+  EXPECT_EQ(d.count("SELECT count(*) FROM events WHERE event = 'resumed'"), kept);
+  for (const auto& e : fs::recursive_directory_iterator(out()))
+    EXPECT_NE(e.path().extension(), ".partial") << e.path();
+}
+
+// A case interrupted after its run wrote a checkpoint continues from it on
+// the next sweep (dragdem run --resume) and ends byte-identical to the same
+// case run straight through.
+TEST_F(Sweep, AnInterruptedCaseContinuesFromItsCheckpointAsIfNeverStopped) {
+  const auto f = smoke("intruder.travel = 6", "intruder.travel = 6\noutput.checkpoint_steps = 2000");
+  const pid_t pid = start_sweep(f, dir / "first.log");
+  ASSERT_GT(pid, 0);
+  bool checkpointed = false;
+  for (int k = 0; k < 6000 && !checkpointed; ++k) {
+    std::error_code ec;
+    for (const auto& e : fs::recursive_directory_iterator(out(), ec))
+      if (e.path().filename() == "checkpoint.ckpt" && e.path().parent_path().extension() == ".partial")
+        checkpointed = true;
+    if (!checkpointed) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ::kill(pid, SIGINT);
+  int st = 0;
+  ASSERT_EQ(::waitpid(pid, &st, 0), pid);
+  ASSERT_TRUE(checkpointed) << slurp(dir / "first.log");
+  const auto r = sweep(f, "-q");
+  ASSERT_EQ(r.code, 0) << r;
+  expect_complete(out(), 4);
+  Db d(db());
+  const auto resumed = d.rows("SELECT c.dir AS dir FROM events e JOIN cases c ON c.id = e.case_id WHERE e.event = 'resumed'");
+  ASSERT_GE(resumed.size(), 1u) << "no case continued from its checkpoint";
+  const fs::path run = out() / resumed.front().at("dir");
+  const fs::path straight = dir / "straight";
+  const auto s = sh(quote(kCli.string()) + " run " + quote((run / "case.toml").string()) + " -o " +
+                    quote(straight.string()) + " -q -j 1");
+  ASSERT_EQ(s.code, 0) << s;
+  EXPECT_EQ(slurp(run / "series.csv"), slurp(straight / "series.csv"));
+  EXPECT_EQ(slurp(run / "profile_theta.csv"), slurp(straight / "profile_theta.csv"));
 }
 
 // A stand-in for the dragdem binary: `run` writes a summary whose drag is
