@@ -16,7 +16,7 @@ import unittest
 TOOL = os.path.join(os.path.dirname(__file__), "..", "..", "tools", "replica-check")
 
 
-def make_db(path, error_scale, cases=6, replicas=6, seed=1):
+def make_db(path, error_scale, cases=6, replicas=6, seed=1, shift=0.0):
     rng = random.Random(seed)
     con = sqlite3.connect(path)
     con.execute("CREATE TABLE cases(series TEXT, shape TEXT, mu REAL, velocity REAL, depth REAL, replica INTEGER,"
@@ -25,7 +25,7 @@ def make_db(path, error_scale, cases=6, replicas=6, seed=1):
         for r in range(replicas):
             means = {}
             for q, (mean, sigma) in {"F_D": (500.0, 15.0), "F_L": (20.0, 8.0), "N": (18.0, 0.4)}.items():
-                means[q] = {"mean": rng.gauss(mean, sigma), "stderr": error_scale * sigma,
+                means[q] = {"mean": rng.gauss(mean + (shift if q == "F_D" else 0.0), sigma), "stderr": error_scale * sigma,
                             "stderr_blocking": 0.5 * sigma}
             s = {"means": means, "steady_state": {"reached": True}}
             con.execute("INSERT INTO cases VALUES ('replicas', ?, 0.1, ?, 30, ?, 'done', ?)",
@@ -66,6 +66,22 @@ class ReplicaCheck(unittest.TestCase):
         self.assertTrue(all("are too small" in l for l in small), small)
         large = [l for l in self.report(2.0).splitlines() if l.startswith("- autocorrelation")]
         self.assertTrue(all("are too large" in l for l in large), large)
+
+    def test_against_finds_a_shift_and_no_shift(self):
+        a = os.path.join(self.dir.name, "a.sqlite")
+        same = os.path.join(self.dir.name, "same.sqlite")
+        shifted = os.path.join(self.dir.name, "shifted.sqlite")
+        make_db(a, 1.0, seed=1)
+        make_db(same, 1.0, seed=4)  # other draws of the same truth (a seed with 0 of 6 false alarms; 5 % each)
+        make_db(shifted, 1.0, seed=3, shift=60.0)  # F_D 60 higher: 4 sigma per replica, ~10 over six
+        p = subprocess.run([sys.executable, TOOL, a, "--against", same], capture_output=True, text=True)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        fd = [l for l in p.stdout.splitlines() if "| F_D |" in l]
+        self.assertEqual(len(fd), 6)
+        self.assertTrue(all("no change" in l for l in fd), fd)
+        p = subprocess.run([sys.executable, TOOL, a, "--against", shifted], capture_output=True, text=True)
+        fd = [l for l in p.stdout.splitlines() if "| F_D |" in l]
+        self.assertTrue(all("changed" in l for l in fd), fd)
 
     def test_bad_input_is_refused(self):
         self.assertEqual(run(os.path.join(self.dir.name, "missing.sqlite")).returncode, 1)
