@@ -44,7 +44,7 @@ void add_common(CLI::App* app, Common& c) {
 
 config::Config load(const Common& c) {
   auto cfg = config::load_config(c.config);
-  for (const auto& s : c.sets) config::apply_override(cfg, s);
+  config::apply_overrides(cfg, c.sets);
   if (c.threads >= 0) cfg.run.threads = c.threads;
   return cfg;
 }
@@ -220,6 +220,8 @@ int main(int argc, char** argv) {
                                             fmt::format("bed-{}.ckpt", run::bed_key(cfg))
                                       : fs::path(prep_out);
       if (out.has_parent_path()) fs::create_directories(out.parent_path());
+      if (!ck.meta.value("settled", true) && !cfg.bed.allow_unsettled) io::write_checkpoint(run::unsettled_path(out), ck);
+      run::require_settled(ck, cfg, run::unsettled_path(out));
       io::write_checkpoint(out, ck);
       fmt::print("bed written to {}\n", out.string());
     } else if (*imp) {

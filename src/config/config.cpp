@@ -183,6 +183,7 @@ const std::vector<Field>& fields() {
     v.push_back(number("bed", "settle_ke", 0, kInf, true, [](Config& c) -> double& { return c.bed.settle_ke; }));
     v.push_back(number("bed", "settle_check", 0, kInf, true, [](Config& c) -> double& { return c.bed.settle_check; }));
     v.push_back(number("bed", "settle_max_time", 0, kInf, true, [](Config& c) -> double& { return c.bed.settle_max_time; }));
+    v.push_back(boolean("bed", "allow_unsettled", [](Config& c) -> bool& { return c.bed.allow_unsettled; }));
     v.push_back(string("bed", "file", {}, true, [](Config& c) -> std::string& { return c.bed.file; }));
     v.push_back(string("bed", "cache", {}, true, [](Config& c) -> std::string& { return c.bed.cache; }));
     // [intruder]
@@ -345,42 +346,65 @@ std::string to_toml(const Config& c) {
   return out;
 }
 
-void apply_override(Config& c, const std::string& assignment) {
+namespace {
+
+// One `section.key=value` of --set, checked and parsed: the value as TOML (a
+// bare word is taken as a string) in a one-entry table under "v".
+struct Assignment {
+  std::string section, key;
+  toml::table value;
+};
+
+Assignment parse_assignment(const std::string& assignment) {
   const std::string what = "--set " + assignment;
   const auto eq = assignment.find('=');
   const auto dot = assignment.find('.');
   if (eq == std::string::npos || dot == std::string::npos || dot > eq || assignment.find('\n') != std::string::npos)
     throw Error(fmt::format("{}: expected section.key=value on one line, e.g. --set intruder.velocity=5", what));
-  const std::string section = assignment.substr(0, dot), key = assignment.substr(dot + 1, eq - dot - 1);
+  Assignment a{assignment.substr(0, dot), assignment.substr(dot + 1, eq - dot - 1), {}};
   const std::string value = assignment.substr(eq + 1);
   auto is_name = [](const std::string& w) {
     return !w.empty() && std::all_of(w.begin(), w.end(), [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_'; });
   };
-  if (!is_name(section) || !is_name(key))
-    throw Error(fmt::format("{}: '{}.{}' is not a section.key name (letters, digits and _ only)", what, section, key));
+  if (!is_name(a.section) || !is_name(a.key))
+    throw Error(fmt::format("{}: '{}.{}' is not a section.key name (letters, digits and _ only)", what, a.section, a.key));
   const auto names = section_names();
-  if (std::find(names.begin(), names.end(), section) == names.end())
-    throw Error(unknown_message(what, "section", section, nearest(section, names), names));
-  // The value as TOML; a bare word is taken as a string.
-  toml::table t;
+  if (std::find(names.begin(), names.end(), a.section) == names.end())
+    throw Error(unknown_message(what, "section", a.section, nearest(a.section, names), names));
   try {
-    t = toml::parse(fmt::format("v = {}\n", value));
+    a.value = toml::parse(fmt::format("v = {}\n", value));
   } catch (const toml::parse_error&) {
     if (value.find_first_of("\"\\") != std::string::npos)
       throw Error(fmt::format("{}: the value {} is not a valid TOML value", what, value));
     try {
-      t = toml::parse(fmt::format("v = \"{}\"\n", value));
+      a.value = toml::parse(fmt::format("v = \"{}\"\n", value));
     } catch (const toml::parse_error&) {
       throw Error(fmt::format("{}: the value {} is not a valid TOML value", what, value));
     }
   }
+  return a;
+}
+
+}  // namespace
+
+void apply_overrides(Config& c, const std::vector<std::string>& assignments) {
+  if (assignments.empty()) return;
   auto base = toml::parse(to_toml(c));
-  base[section].as_table()->insert_or_assign(key, *t.get("v"));
+  std::string what;
+  for (const auto& s : assignments) {
+    auto a = parse_assignment(s);
+    base[a.section].as_table()->insert_or_assign(a.key, *a.value.get("v"));
+    what += (what.empty() ? "" : ", ") + ("--set " + s);
+  }
+  // Validated once, with every override in place: the order of --set does
+  // not matter, as in a file.
   std::ostringstream os;
   os << base;
   const std::string src = c.source;
   c = parse_config(os.str(), src + " with " + what);
   c.source = src;
 }
+
+void apply_override(Config& c, const std::string& assignment) { apply_overrides(c, {assignment}); }
 
 }  // namespace dragdem::config

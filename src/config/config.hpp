@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "contact/hertz_history.hpp"
 #include "integrate/velocity_verlet.hpp"
@@ -36,6 +37,7 @@ struct BedSection {
   double settle_ke = 1e-6;         // kinetic energy per grain below which the bed is settled
   double settle_check = 0.5;       // time between settle checks
   double settle_max_time = 400;    // give up settling after this simulated time
+  bool allow_unsettled = false;    // use a bed that reached settle_max_time unsettled (a warning, not an error)
   std::string file;                // an existing bed checkpoint to reuse (skips pouring)
   std::string cache = "beds";      // where prepared beds are kept for reuse ("" = no cache)
 };
@@ -95,7 +97,9 @@ Config load_config(const std::filesystem::path& file);
 // The resolved configuration as TOML (every key, defaults filled in).
 std::string to_toml(const Config& c);
 
-// Applies one `section.key=value` override (the command line's --set).
+// Applies `section.key=value` overrides (the command line's --set), all of
+// them before the configuration is validated, so their order does not matter.
+void apply_overrides(Config& c, const std::vector<std::string>& assignments);
 void apply_override(Config& c, const std::string& assignment);
 
 // Levenshtein distance, for "did you mean" suggestions.

@@ -217,6 +217,28 @@ io::Checkpoint prepare_bed(const config::Config& c, bool quiet) {
   return checkpoint_of(e, meta);
 }
 
+void require_settled(const io::Checkpoint& bed, const config::Config& c, const fs::path& kept) {
+  if (bed.meta.value("settled", true)) return;
+  if (c.bed.allow_unsettled) {
+    fmt::print(stderr, "[prepare] WARNING: the bed did not settle within bed.settle_max_time = {} (kinetic energy per "
+                       "grain {:.3g}); used anyway, as bed.allow_unsettled = true asks\n",
+               c.bed.settle_max_time, bed.meta.value("ke_per_grain", 0.0));
+    return;
+  }
+  throw SimulationError(fmt::format(
+      "the bed did not settle within bed.settle_max_time = {} (kinetic energy per grain {:.3g} after t = {:.4g}; "
+      "bed.settle_ke = {:.3g}). It is kept for inspection as {}, not as a usable bed: raise bed.settle_max_time, "
+      "bed.settle_ke, or set bed.allow_unsettled = true to use it anyway",
+      c.bed.settle_max_time, bed.meta.value("ke_per_grain", 0.0), bed.meta.value("settle_time", 0.0), c.bed.settle_ke,
+      kept.string()));
+}
+
+fs::path unsettled_path(const fs::path& bed_file) {
+  fs::path p = bed_file;
+  p.replace_extension(".unsettled.ckpt");
+  return p;
+}
+
 io::Checkpoint obtain_bed(const config::Config& c, const RunOptions& opt, std::string& origin) {
   fs::path file = opt.bed ? *opt.bed : fs::path(c.bed.file);
   if (!file.empty()) {
@@ -235,6 +257,14 @@ io::Checkpoint obtain_bed(const config::Config& c, const RunOptions& opt, std::s
     }
   }
   auto ck = prepare_bed(c, opt.quiet);
+  if (!ck.meta.value("settled", true) && !c.bed.allow_unsettled) {
+    // Kept beside where the bed would have gone, never in the cache's name.
+    const fs::path kept = unsettled_path(cached.empty() ? fs::path(fmt::format("bed-{}.ckpt", bed_key(c))) : cached);
+    if (kept.has_parent_path()) fs::create_directories(kept.parent_path());
+    io::write_checkpoint(kept, ck);
+    require_settled(ck, c, kept);
+  }
+  require_settled(ck, c, {});  // the warning of an allowed unsettled bed
   if (!cached.empty()) {
     fs::create_directories(cached.parent_path());
     io::write_checkpoint(cached, ck);
@@ -481,6 +511,10 @@ Drag start_fresh(config::Config c, const RunOptions& opt) {
   d.dir = c.run.output;
   auto bed = obtain_bed(c, opt, d.origin);
   const auto intruder = usable_intruder(bed, d.origin);
+  if (!bed.meta.value("settled", true))
+    say(opt.quiet, fmt::format("[run] WARNING: bed '{}' did not settle when it was prepared (kinetic energy per grain "
+                               "{:.3g}); the run goes on, and summary.json records bed_settled = false",
+                               d.origin, bed.meta.value("ke_per_grain", 0.0)));
   if (intruder.shape.id != "imported" && intruder.shape.id != shape_of(c).id)
     throw Error(fmt::format("bed '{}' was prepared for intruder {}, but intruder.shape = \"{}\"", d.origin,
                             intruder.shape.id, c.intruder.shape));
@@ -637,6 +671,9 @@ json summarize(Drag& d, StopReason outcome, const std::string& failure, double w
   summary["depth_requested"] = c.intruder.y ? json(nullptr) : json(c.intruder.depth);
   summary["surface_height"] = d.meta.value("surface_height", 0.0);
   summary["bed"] = d.origin;
+  summary["bed_settled"] = d.meta.value("settled", true);
+  if (d.meta.contains("settle_time")) summary["bed_settle_time"] = d.meta["settle_time"];
+  if (d.meta.contains("ke_per_grain")) summary["bed_ke_per_grain"] = d.meta["ke_per_grain"];
   summary["grains"] = d.grains;
   summary["particles"] = d.e->particles().size();
   summary["dt"] = ts.dt;

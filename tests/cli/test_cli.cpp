@@ -89,7 +89,7 @@ constexpr int kAnyBadInputCode = -1;
 std::string tiny(const std::map<std::string, std::string>& over = {}) {
   std::map<std::string, std::string> kv = {
       {"run.name", "\"tiny\""},        {"bed.width", "12"},          {"bed.grains", "20"},
-      {"bed.settle_max_time", "2"},    {"intruder.shape", "\"S3\""}, {"intruder.length_x", "2"},
+      {"bed.settle_max_time", "2"},    {"bed.allow_unsettled", "true"}, {"intruder.shape", "\"S3\""}, {"intruder.length_x", "2"},
       {"intruder.length_y", "2"},      {"intruder.depth", "2"},      {"intruder.travel", "0.2"},
       {"output.progress_every", "0"}};
   for (const auto& [k, v] : over) kv[k] = v;
@@ -344,6 +344,27 @@ TEST_F(Cli, RejectsBadOverrides) {
   EXPECT_EQ(tree(), before);
 }
 
+// Issue 13, defect 5: overrides are validated together, after all are
+// applied, as the same values in a file would be; their order does not matter.
+TEST_F(Cli, OverridesAreValidatedTogetherWhateverTheirOrder) {
+  put("c.toml", tiny());
+  const std::vector<std::pair<std::string, std::string>> pairs = {
+      {"time.dt=0.01", "output.sample_interval=0.01"},
+      {"bed.diameter_min=1.5", "bed.diameter_max=2"},
+  };
+  for (const auto& [a, b] : pairs) {
+    SCOPED_TRACE(a + " and " + b);
+    const auto ab = cli({"config", "c.toml", "--set", a, "--set", b});
+    const auto ba = cli({"config", "c.toml", "--set", b, "--set", a});
+    ASSERT_EQ(ab.code, 0) << ab;
+    ASSERT_EQ(ba.code, 0) << ba;
+    EXPECT_EQ(ab.output, ba.output);
+  }
+  // A pair that is inconsistent together is still refused, naming both keys.
+  EXPECT_TRUE(rejected(cli({"config", "c.toml", "--set", "bed.diameter_min=3", "--set", "bed.diameter_max=2"}),
+                       {"bed.diameter_min = 3", "bed.diameter_max = 2"}));
+}
+
 TEST_F(Cli, RejectsOverridesThatAreNotValidTomlWithAMessageNamingThem) {
   // Assignments whose key or value cannot be parsed: a clear message that
   // names the --set, exit 1, and no crash.
@@ -408,6 +429,34 @@ TEST_F(Cli, ARejectedBedLeavesNoRunDirectory) {
   EXPECT_EQ(tree(), before) << "a run whose bed was rejected created files (runs/tiny?)";
   EXPECT_TRUE(rejected(cli({"run", "c.toml", "--bed", "garbage.ckpt", "-o", "out", "-q"}), {"garbage.ckpt"}));
   EXPECT_FALSE(fs::exists(work / "out")) << "a run whose bed was rejected created its run directory";
+}
+
+// Issue 13, defect 9: a bed that did not settle is not used without a word.
+TEST_F(Cli, AnUnsettledBedIsRefusedUnlessAllowedAndRecordedWhenUsed) {
+  put("c.toml", tiny({{"bed.allow_unsettled", ""}, {"bed.cache", "\"beds\""}, {"bed.grains", "60"}}));
+  const auto p = cli({"prepare", "c.toml", "-o", "bed.ckpt", "-q"});
+  EXPECT_EQ(p.code, 2) << p;
+  EXPECT_THAT(p.output, HasSubstr("did not settle within bed.settle_max_time = 2"));
+  EXPECT_THAT(p.output, HasSubstr("bed.allow_unsettled = true"));
+  EXPECT_FALSE(fs::exists(work / "bed.ckpt")) << "an unsettled bed was written as a usable one";
+  ASSERT_TRUE(fs::exists(work / "bed.unsettled.ckpt"));
+  // A run that would prepare it refuses too, before making its directory, and caches nothing.
+  const auto r = cli({"run", "c.toml", "-o", "out", "-q"});
+  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_THAT(r.output, HasSubstr("did not settle"));
+  EXPECT_FALSE(fs::exists(work / "out"));
+  for (const auto& e : fs::directory_iterator(work / "beds"))
+    EXPECT_NE(e.path().string().find(".unsettled.ckpt"), std::string::npos) << e.path();
+  // Given explicitly, it runs with a warning, and the summary says so.
+  const auto u = cli({"run", "c.toml", "--bed", "bed.unsettled.ckpt", "-o", "u"});
+  ASSERT_EQ(u.code, 0) << u;
+  EXPECT_THAT(u.output, HasSubstr("WARNING: bed 'bed.unsettled.ckpt' did not settle"));
+  EXPECT_THAT(slurp(work / "u" / "summary.json"), HasSubstr("\"bed_settled\": false"));
+  // Allowed, it is used with a warning.
+  put("a.toml", tiny({{"bed.grains", "60"}}));
+  const auto a = cli({"prepare", "a.toml", "-o", "allowed.ckpt"});
+  EXPECT_EQ(a.code, 0) << a;
+  EXPECT_THAT(a.output, HasSubstr("used anyway, as bed.allow_unsettled = true asks"));
 }
 
 TEST_F(Cli, RunRejectsAMissingBedFile) {

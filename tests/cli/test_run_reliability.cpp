@@ -170,7 +170,7 @@ class Child {
 std::string config_text() {
   return "# written by test_disk_full\n"
          "[run]\nname = \"full\"\nthreads = 1\n"
-         "[bed]\nwidth = 12\ngrains = 60\nsettle_max_time = 2\ncache = \"beds\"\n"
+         "[bed]\nwidth = 12\ngrains = 60\nsettle_max_time = 2\nallow_unsettled = true\ncache = \"beds\"\n"
          "[intruder]\nshape = \"S3\"\nlength_x = 2\nlength_y = 2\ndepth = 2\nvelocity = 1\ntravel = 8\n"
          "[output]\nprogress_every = 0\nsample_interval = 0.01\ncheckpoint_steps = 500\ncheckpoint_every = 0\n";
 }

@@ -60,6 +60,7 @@ name = "tiny"
 width = 12
 grains = 120
 settle_max_time = 3
+allow_unsettled = true
 cache = ""
 [intruder]
 shape = "S3"
