@@ -172,6 +172,25 @@ scene::Placement placement(const config::Config& c) {
   return pl;
 }
 
+void check_run_length(const config::Config& c, const TimeStep& ts) {
+  const auto& in = c.intruder;
+  const double steps = in.travel / in.velocity / ts.dt;
+  const std::string how = fmt::format("intruder.travel = {} at intruder.velocity = {} with dt = {:.4g} ({})", in.travel,
+                                      in.velocity, ts.dt, ts.source);
+  if (!(steps >= 1))
+    throw Error(fmt::format("{}: {} is {:.3g} steps, less than one: nothing would run", c.source, how, steps));
+  if (steps > kMaxSteps)
+    throw Error(fmt::format("{}: {} is {:.3g} steps, more than the {:.0e} a run may take; check time.dt, "
+                            "material.density, material.kn and intruder.travel",
+                            c.source, how, steps, kMaxSteps));
+  if (steps / static_cast<double>(ts.steps_per_sample) < analysis::kMinSteadyPoints * c.output.stats_bin)
+    throw Error(fmt::format("{}: output.sample_interval = {} with output.stats_bin = {} gives {:.3g} samples over {}: "
+                            "fewer than the {} a steady state needs; shorten output.sample_interval or lengthen the run",
+                            c.source, c.output.sample_interval, c.output.stats_bin,
+                            std::floor(steps / static_cast<double>(ts.steps_per_sample)), how,
+                            analysis::kMinSteadyPoints * c.output.stats_bin));
+}
+
 io::Checkpoint prepare_bed(const config::Config& c, bool quiet) {
   set_threads(c.run.threads);
   const auto bp = bed_params(c);
@@ -182,6 +201,10 @@ io::Checkpoint prepare_bed(const config::Config& c, bool quiet) {
   const double fall = std::max(0.0, top_of(sc.particles) - sc.expected_surface);
   const double impact = std::max(1.0, std::sqrt(2 * c.time.gravity * fall)) + c.time.impact_margin;
   const auto ts = choose_time_step(c, impact);
+  if (c.bed.settle_max_time / ts.dt > kMaxSteps)
+    throw Error(fmt::format("{}: bed.settle_max_time = {} with dt = {:.4g} ({}) is {:.3g} steps, more than the {:.0e} a "
+                            "preparation may take; check time.dt, material.density and material.kn",
+                            c.source, c.bed.settle_max_time, ts.dt, ts.source, c.bed.settle_max_time / ts.dt, kMaxSteps));
   auto ep = engine_params(c, ts.dt, c.bed.width);
   ep.y_ceiling = top_of(sc.particles) + 100;
   say(quiet, fmt::format("[prepare] pouring {} grains into a {} d wide box around {} (expected surface y = {:.2f}); {}",
@@ -729,6 +752,7 @@ nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
       throw Error(fmt::format("{}: intruder.velocity = {}: a drag run needs a velocity > 0", c.source,
                               c.intruder.velocity));
     if (opt.bed) c.bed.file = opt.bed->string();
+    check_run_length(c, choose_time_step(c, c.intruder.velocity + c.time.impact_margin));
     set_threads(c.run.threads);
     d = start_fresh(c, opt);
   }

@@ -37,6 +37,14 @@ struct TimeStep {
 // number of steps.
 TimeStep choose_time_step(const config::Config& c, double impact_speed);
 
+// The most steps one run may take (1e10: some 40 days of a 6500-grain bed on
+// two cores); a longer one is a mistake in dt, density, stiffness or travel.
+inline constexpr double kMaxSteps = 1e10;
+// Refuses (dragdem::Error naming the keys) a drag whose step count is below
+// one or above kMaxSteps, or whose samples are too few for any statistics:
+// checked before a bed is poured or anything is written.
+void check_run_length(const config::Config& c, const TimeStep& ts);
+
 struct RunOptions {
   std::optional<std::filesystem::path> bed;     // overrides bed.file
   std::optional<std::filesystem::path> output;  // overrides run.output

@@ -459,6 +459,26 @@ TEST_F(Cli, AnUnsettledBedIsRefusedUnlessAllowedAndRecordedWhenUsed) {
   EXPECT_THAT(a.output, HasSubstr("used anyway, as bed.allow_unsettled = true asks"));
 }
 
+// Issue 13, defects 1 and 2: step and sample counts derived from the user's
+// values are checked before anything runs: never "ok" after doing nothing,
+// never an ETA of thousands of hours.
+TEST_F(Cli, RunsOfAbsurdLengthAreRefusedBeforeAnythingRuns) {
+  put("c.toml", tiny());
+  const auto before = tree();
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+      {"time.dt=1e-30", {"steps, more than the 1e+10", "time.dt"}},
+      {"time.dt=1e-12", {"steps, more than the 1e+10"}},
+      {"material.density=1e-30", {"steps, more than the 1e+10", "material.density"}},
+      {"intruder.travel=1e-9", {"less than one: nothing would run", "intruder.travel = 1e-09"}},
+      {"output.sample_interval=1e6", {"output.sample_interval = 1000000", "fewer than the 80"}},
+  };
+  for (const auto& [assignment, needles] : cases) {
+    SCOPED_TRACE(assignment);
+    EXPECT_TRUE(rejected(cli({"run", "c.toml", "--set", assignment, "-q"}), needles));
+  }
+  EXPECT_EQ(tree(), before);
+}
+
 TEST_F(Cli, RunRejectsAMissingBedFile) {
   put("c.toml", tiny());
   EXPECT_TRUE(rejected(cli({"run", "c.toml", "--bed", "missing.ckpt", "-q"}), {"missing.ckpt", "does not exist"},
