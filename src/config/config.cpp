@@ -250,7 +250,18 @@ std::string unknown_message(const std::string& source, const std::string& what, 
   return msg;
 }
 
+// A run name becomes a directory (runs/<name>): one path component, no way out.
+bool is_run_name(const std::string& n) {
+  return !n.empty() && n != "." && n != ".." && std::all_of(n.begin(), n.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.';
+  });
+}
+
 void check_consistency(const Config& c, const std::string& src) {
+  if (!is_run_name(c.run.name))
+    throw Error(fmt::format("{}: run.name = \"{}\": expected a name of letters, digits and _ - . (it names the run's "
+                            "directory runs/<name>; give run.output for another place)",
+                            src, c.run.name));
   if (c.bed.diameter_min > c.bed.diameter_max)
     throw Error(fmt::format("{}: bed.diameter_min = {} is larger than bed.diameter_max = {}", src,
                             c.bed.diameter_min, c.bed.diameter_max));

@@ -224,10 +224,13 @@ void carry_contacts(const VerletList& old, const std::vector<std::uint32_t>& new
           break;
         }
     }
+  // A touching pair is within the skin unless a grain moved more than half
+  // of it in one step: the simulation has blown up, not the code.
   if (found != wanted)
-    throw Error(fmt::format("internal error: {} of {} touching contacts were not found after a "
-                            "neighbour rebuild (a grain moved more than half the skin?)",
-                            wanted - found, wanted));
+    throw SimulationError(fmt::format("{} of {} touching contacts were lost at a neighbour rebuild: a grain moved more "
+                                      "than half the skin in one step, so the time step is far too large for these "
+                                      "speeds (or the run blew up); use a smaller time.dt, or leave it unset",
+                                      wanted - found, wanted));
 }
 
 void HistoryCarry::save(const Particles& ps, const VerletList& list) {

@@ -106,9 +106,7 @@ TimeStep choose_time_step(const config::Config& c, double impact_speed) {
   TimeStep ts;
   ts.impact_speed = impact_speed;
   double dt = c.time.dt;
-  if (dt > 0) {
-    ts.source = fmt::format("dt = {} set in [time]", dt);
-  } else {
+  {
     const double rho = c.material.density, kn = c.material.contact.kn;
     const double rmin = 0.5 * c.bed.diameter_min, rmax = 0.5 * c.bed.diameter_max;
     const double rs = 0.5 * c.intruder.surface_diameter;
@@ -117,6 +115,10 @@ TimeStep choose_time_step(const config::Config& c, double impact_speed) {
     const double t_gg = hertz_contact_time(0.5 * disc_mass(rmin, rho), 0.5 * rmin, kn, impact_speed);
     const double t_gi = hertz_contact_time(disc_mass(rmax, rho), rmax * rs / (rmax + rs), kn, impact_speed);
     ts.contact_time = std::min(t_gg, t_gi);
+  }
+  if (dt > 0) {
+    ts.source = fmt::format("dt = {} set in [time]", dt);
+  } else {
     dt = ts.contact_time / c.time.contact_steps;
     ts.source = fmt::format("dt = t_c / {} with the Hertz contact time t_c = {:.4g} at impact speed {:.3g}",
                             c.time.contact_steps, ts.contact_time, impact_speed);
@@ -179,6 +181,12 @@ void check_run_length(const config::Config& c, const TimeStep& ts) {
                                       in.velocity, ts.dt, ts.source);
   if (!(steps >= 1))
     throw Error(fmt::format("{}: {} is {:.3g} steps, less than one: nothing would run", c.source, how, steps));
+  if (c.time.dt > 0 && c.time.dt > ts.contact_time / kMinContactSteps)
+    throw Error(fmt::format("{}: time.dt = {} is longer than 1/{} of the Hertz contact time t_c = {:.4g} (at impact "
+                            "speed {:.3g}): contacts could not be resolved and the run would blow up; use time.dt <= "
+                            "{:.3g}, or leave it unset for t_c / time.contact_steps",
+                            c.source, c.time.dt, kMinContactSteps, ts.contact_time, ts.impact_speed,
+                            ts.contact_time / kMinContactSteps));
   if (steps > kMaxSteps)
     throw Error(fmt::format("{}: {} is {:.3g} steps, more than the {:.0e} a run may take; check time.dt, "
                             "material.density, material.kn and intruder.travel",
@@ -606,6 +614,19 @@ Drag start_resume(const fs::path& dir, const RunOptions& opt) {
   return d;
 }
 
+// The engine counts every step of its life, the bed's pour and settling
+// included; a user wants the drag's own step and time.
+std::string drag_failure(const Drag& d, std::string what) {
+  if (what.rfind("step ", 0) == 0) {
+    const auto colon = what.find(": ");
+    if (colon != std::string::npos) what = what.substr(colon + 2);
+  }
+  return fmt::format("at drag step {} of {} (t = {:.4g} into the drag, x = {:.4g} d travelled; engine step {} with "
+                     "the bed's preparation): {}",
+                     d.done(), d.total_steps, static_cast<double>(d.done()) * d.ts.dt,
+                     static_cast<double>(d.done()) * d.ts.dt * d.c.intruder.velocity, d.e->step_count(), what);
+}
+
 bool finished(StopReason r) { return r == StopReason::TargetReached || r == StopReason::MaxTravel; }
 
 // At a check step: whether the errors are small enough to stop now.
@@ -657,7 +678,7 @@ StopReason drag_loop(Drag& d, const RunOptions& opt, std::string& failure, doubl
       progress.update(k - first + 1);
     }
   } catch (const SimulationError& err) {
-    failure = err.what();
+    failure = drag_failure(d, err.what());
     return StopReason::Failed;
   }
   progress.finish(d.total_steps - first + 1);

@@ -27,7 +27,7 @@ double hertz_contact_time(double meff, double reff, double kn, double v);
 
 struct TimeStep {
   double dt = 0;
-  double contact_time = 0;  // t_c at impact_speed (0 when dt was set by the user)
+  double contact_time = 0;  // t_c at impact_speed (computed also when dt was set by the user)
   double impact_speed = 0;
   std::int64_t steps_per_sample = 1;
   std::string source;  // how dt was chosen, for the log and the summary
@@ -40,6 +40,9 @@ TimeStep choose_time_step(const config::Config& c, double impact_speed);
 // The most steps one run may take (1e10: some 40 days of a 6500-grain bed on
 // two cores); a longer one is a mistake in dt, density, stiffness or travel.
 inline constexpr double kMaxSteps = 1e10;
+// A time step longer than t_c / 5 cannot resolve a contact (time.contact_steps
+// itself may not go below 5).
+inline constexpr double kMinContactSteps = 5;
 // Refuses (dragdem::Error naming the keys) a drag whose step count is below
 // one or above kMaxSteps, or whose samples are too few for any statistics:
 // checked before a bed is poured or anything is written.

@@ -332,6 +332,9 @@ TEST_F(Cli, RejectsBadOverrides) {
       {"intruder.shape=S9", {"intruder.shape = \"S9\"", "\"S3\""}},
       {"material.inertia=cube", {"material.inertia = \"cube\"", "\"disc\""}},
       {"run.name=", {"run.name = \"\"", "non-empty"}},
+      {"run.name=\"../../escape\"", {"run.name = \"../../escape\"", "letters, digits"}},
+      {"run.name=\"a/b\"", {"run.name = \"a/b\"", "letters, digits"}},
+      {"run.name=..", {"run.name = \"..\"", "letters, digits"}},
       {"bed.diameter_min=2", {"bed.diameter_min = 2", "bed.diameter_max"}},
   };
   for (const auto& [assignment, needles] : cases) {
@@ -459,7 +462,7 @@ TEST_F(Cli, AnUnsettledBedIsRefusedUnlessAllowedAndRecordedWhenUsed) {
   EXPECT_THAT(a.output, HasSubstr("used anyway, as bed.allow_unsettled = true asks"));
 }
 
-// Issue 13, defects 1 and 2: step and sample counts derived from the user's
+// Issue 13, defects 1, 2 and 6: step and sample counts derived from the user's
 // values are checked before anything runs: never "ok" after doing nothing,
 // never an ETA of thousands of hours.
 TEST_F(Cli, RunsOfAbsurdLengthAreRefusedBeforeAnythingRuns) {
@@ -471,12 +474,31 @@ TEST_F(Cli, RunsOfAbsurdLengthAreRefusedBeforeAnythingRuns) {
       {"material.density=1e-30", {"steps, more than the 1e+10", "material.density"}},
       {"intruder.travel=1e-9", {"less than one: nothing would run", "intruder.travel = 1e-09"}},
       {"output.sample_interval=1e6", {"output.sample_interval = 1000000", "fewer than the 80"}},
+      {"material.kn=1e30", {"steps, more than the 1e+10", "material.kn"}},
   };
   for (const auto& [assignment, needles] : cases) {
     SCOPED_TRACE(assignment);
     EXPECT_TRUE(rejected(cli({"run", "c.toml", "--set", assignment, "-q"}), needles));
   }
+  // Defect 6: a time step the stiffness cannot support, refused up front
+  // (it used to end in "internal error: ... contacts were not found").
+  EXPECT_TRUE(rejected(cli({"run", "c.toml", "--set", "time.dt=0.01", "--set", "output.sample_interval=0.01", "-q"}),
+                       {"time.dt = 0.01 is longer than 1/5 of the Hertz contact time"}));
   EXPECT_EQ(tree(), before);
+}
+
+// Issue 13, defect 15: a failing drag names its own step, not the engine's
+// (which counts the bed's settling too).
+TEST_F(Cli, AFailedDragNamesTheDragsOwnStep) {
+  put("c.toml", tiny({{"bed.grains", "60"}, {"intruder.travel", "2"}, {"output.sample_interval", "0.01"},
+                      {"output.stats_bin", "1"}}));
+  ASSERT_EQ(cli({"prepare", "c.toml", "-o", "poured.ckpt", "-q"}).code, 0);
+  // An overlap guard no contact can pass stops the drag at its first contact.
+  const auto r = cli({"run", "c.toml", "--bed", "poured.ckpt", "--set", "time.max_overlap=1e-9", "-o", "out", "-q"});
+  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_THAT(r.output, HasSubstr("at drag step "));
+  EXPECT_THAT(r.output, HasSubstr(" into the drag, x = "));
+  EXPECT_THAT(r.output, Not(HasSubstr(": step ")));
 }
 
 TEST_F(Cli, RunRejectsAMissingBedFile) {
