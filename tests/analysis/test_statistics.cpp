@@ -231,7 +231,7 @@ TEST_P(SequenceAr1, MatchesTheExactStandardErrorOnShortSeries) {
       const double ratio = e.std_error / ar1_true_se(phi, n);
       EXPECT_GT(ratio, 0.5) << "phi " << phi << " n " << n << " series " << series;
       EXPECT_LT(ratio, 1.7) << "phi " << phi << " n " << n << " series " << series;
-      EXPECT_NEAR(e.effective_samples, static_cast<double>(n) / (2 * e.tau_int), 1e-9 * n);
+      EXPECT_NEAR(e.effective_samples, static_cast<double>(n) / (2 * e.tau_int), 1e-9 * static_cast<double>(n));
       ratios.push_back(ratio);
       blocked.push_back(block_average(x).std_error / ar1_true_se(phi, n));
     }

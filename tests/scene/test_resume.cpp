@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "config/config.hpp"
+#include "tiny_bed.hpp"
 #include "io/atomic_file.hpp"
 #include "run/drag_run.hpp"
 
@@ -22,17 +23,8 @@ namespace fs = std::filesystem;
 const fs::path kRoot = fs::temp_directory_path() / ("dragdem-resume-test-" + std::to_string(getpid()));
 
 config::Config tiny() {
-  config::Config c;
-  c.run.name = "resume";
-  c.bed.width = 20;
-  c.bed.grains = 300;
-  c.bed.cache = (kRoot / "beds").string();
-  c.intruder.length_x = 4;
-  c.intruder.length_y = 4;
-  c.intruder.depth = 4;
-  c.intruder.velocity = 2.0;
+  auto c = dragdem::testing::tiny_bed("resume", kRoot);
   c.intruder.travel = 3;
-  c.output.progress_every = 0;
   c.output.checkpoint_every = 0;
   return c;
 }

@@ -14,6 +14,7 @@
 
 #include "analysis/steady_window.hpp"
 #include "config/config.hpp"
+#include "tiny_bed.hpp"
 #include "io/atomic_file.hpp"
 #include "io/table.hpp"
 #include "run/drag_run.hpp"
@@ -28,20 +29,11 @@ const fs::path kRoot = fs::temp_directory_path() / ("dragdem-run-length-test-" +
 
 // The tiny bed of test_resume, dragged long enough for a steady state.
 config::Config tiny(double target, double min_travel) {
-  config::Config c;
-  c.run.name = "run-length";
-  c.bed.width = 20;
-  c.bed.grains = 300;
-  c.bed.cache = (kRoot / "beds").string();
-  c.intruder.length_x = 4;
-  c.intruder.length_y = 4;
-  c.intruder.depth = 4;
-  c.intruder.velocity = 2.0;
+  auto c = dragdem::testing::tiny_bed("run-length", kRoot);
   c.intruder.travel = 12;
   c.intruder.target_error = target;
   c.intruder.min_travel = min_travel;
   c.intruder.check_travel = 0.25;
-  c.output.progress_every = 0;
   c.output.checkpoint_every = 0;
   return c;
 }

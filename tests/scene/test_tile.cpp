@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "config/config.hpp"
+#include "tiny_bed.hpp"
 #include "core/error.hpp"
 #include "run/drag_run.hpp"
 #include "scene/tile.hpp"
@@ -23,19 +24,7 @@ namespace fs = std::filesystem;
 // process, in parallel, and each suite set-up and tear-down removes it.
 const fs::path kRoot = fs::temp_directory_path() / ("dragdem-tile-test-" + std::to_string(getpid()));
 
-config::Config tiny() {
-  config::Config c;
-  c.run.name = "tile";
-  c.bed.width = 20;
-  c.bed.grains = 300;
-  c.bed.cache = (kRoot / "beds").string();
-  c.intruder.length_x = 4;
-  c.intruder.length_y = 4;
-  c.intruder.depth = 4;
-  c.intruder.velocity = 2.0;
-  c.output.progress_every = 0;
-  return c;
-}
+config::Config tiny() { return dragdem::testing::tiny_bed("tile", kRoot); }
 
 class Tile : public ::testing::Test {
  protected:
