@@ -98,6 +98,8 @@ int main(int argc, char** argv) {
                   "not stopped (no CONFIG needed)")
       ->check(CLI::ExistingDirectory);
   run->add_option("--bed", run_bed, "settled bed checkpoint to start from (overrides bed.file)")->check(CLI::ExistingFile);
+  bool run_force = false;
+  run->add_flag("--force", run_force, "replace the run already in the output directory (refused without it)");
   run->add_option("-o,--output", run_out, "run directory (overrides run.output; default runs/<run.name>)");
 
   Common prep_opts;
@@ -198,6 +200,7 @@ int main(int argc, char** argv) {
       if (!run_bed.empty()) o.bed = run_bed;
       if (!run_out.empty()) o.output = run_out;
       o.quiet = run_opts.quiet;
+      o.force = run_force;
       run::install_stop_handlers();
       config::Config cfg;
       if (!run_resume.empty()) {

@@ -360,6 +360,8 @@ scene::Intruder usable_intruder(const io::Checkpoint& bed, const std::string& or
   return in;
 }
 
+constexpr double kFirstCheckpointSeconds = 30;
+
 // Per-run sampling state: the time series file, the coarse-grained series
 // for statistics and the theta histograms in chunks of samples. Everything
 // but the file handle goes into run checkpoints, so a resumed run continues
@@ -480,6 +482,7 @@ struct Drag {
   std::int64_t step0 = 0, total_steps = 0;  // total_steps: the maximum travel's
   RunLength length;                         // when to check the errors, and against what
   std::int64_t checks = 0;                  // error checks made (this invocation and before)
+  int checkpoints = 0;                      // periodic checkpoints written by this invocation
   std::size_t grains = 0;
 
   std::int64_t done() const { return e->step_count() - step0; }
@@ -575,12 +578,35 @@ Drag start_fresh(config::Config c, const RunOptions& opt) {
   return d;
 }
 
+// A finished or interrupted run is not replaced without --force.
+void refuse_to_overwrite(const fs::path& dir) {
+  if (fs::exists(dir / "checkpoint.ckpt"))
+    throw Error(fmt::format("{} holds an interrupted run (checkpoint.ckpt): continue it with dragdem run --resume {}, "
+                            "or pass --force to start again there",
+                            dir.string(), dir.string()));
+  if (fs::exists(dir / "summary.json") || fs::exists(dir / "final.ckpt"))
+    throw Error(fmt::format("{} holds a run already (summary.json, final.ckpt): refusing to replace it; choose another "
+                            "-o or run.output, remove it, or pass --force",
+                            dir.string()));
+}
+
+// Why there is nothing to resume, and what to do instead.
+std::string nothing_to_resume(const fs::path& dir) {
+  if (fs::exists(dir / "final.ckpt"))
+    return "it finished (final.ckpt is there): there is nothing to resume";
+  if (fs::exists(dir / "config.toml"))
+    return fmt::format("the run was stopped before its first checkpoint (written every output.checkpoint_every "
+                       "seconds, the first after at most 30 s, or output.checkpoint_steps), so it cannot be "
+                       "continued: start it again with dragdem run {} -o {} --force",
+                       (dir / "config.toml").string(), dir.string());
+  return "it is not a run directory (no config.toml, no checkpoint.ckpt)";
+}
+
 Drag start_resume(const fs::path& dir, const RunOptions& opt) {
   const fs::path file = dir / "checkpoint.ckpt";
   if (!fs::exists(file))
-    throw Error(fmt::format("--resume {}: there is no checkpoint.ckpt in that directory (nothing to resume; a "
-                            "finished run has final.ckpt and needs no resuming)",
-                            dir.string()));
+    throw Error(fmt::format("--resume {}: there is no checkpoint.ckpt in that directory; {}", dir.string(),
+                            nothing_to_resume(dir)));
   auto ck = io::read_checkpoint(file);
   // A run killed while writing leaves its temporary file behind; no one
   // else will remove it.
@@ -661,11 +687,14 @@ StopReason drag_loop(Drag& d, const RunOptions& opt, std::string& failure, doubl
       }
       if (d.dump && k % c.output.dump_every == 0) write_dump(*d.dump, *d.e);
       const bool by_steps = c.output.checkpoint_steps > 0 && k % c.output.checkpoint_steps == 0;
+      // The first checkpoint comes early, so a run killed in its first minutes can still resume.
+      const double every = d.checkpoints == 0 ? std::min(kFirstCheckpointSeconds, c.output.checkpoint_every)
+                                              : c.output.checkpoint_every;
       const bool by_time = c.output.checkpoint_every > 0 &&
-                           std::chrono::duration<double>(std::chrono::steady_clock::now() - last_ckpt).count() >
-                               c.output.checkpoint_every;
+                           std::chrono::duration<double>(std::chrono::steady_clock::now() - last_ckpt).count() > every;
       if ((by_steps || by_time) && k < d.total_steps) {
         d.save(d.dir / "checkpoint.ckpt");
+        ++d.checkpoints;
         last_ckpt = std::chrono::steady_clock::now();
       }
       if (opt.crash_at_step && k == *opt.crash_at_step) throw SimulatedCrash();
@@ -773,6 +802,7 @@ nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
       throw Error(fmt::format("{}: intruder.velocity = {}: a drag run needs a velocity > 0", c.source,
                               c.intruder.velocity));
     if (opt.bed) c.bed.file = opt.bed->string();
+    if (!opt.force) refuse_to_overwrite(c.run.output);
     check_run_length(c, choose_time_step(c, c.intruder.velocity + c.time.impact_margin));
     set_threads(c.run.threads);
     d = start_fresh(c, opt);

@@ -55,6 +55,7 @@ struct RunOptions {
   // (the configuration comes from the checkpoint).
   std::optional<std::filesystem::path> resume;
   bool quiet = false;
+  bool force = false;  // replace a run already in the output directory
   // For tests: stop (as on SIGINT) or die without a word (as on SIGKILL) after this step.
   std::optional<std::int64_t> stop_at_step, crash_at_step;
 };

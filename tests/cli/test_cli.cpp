@@ -501,6 +501,27 @@ TEST_F(Cli, AFailedDragNamesTheDragsOwnStep) {
   EXPECT_THAT(r.output, Not(HasSubstr(": step ")));
 }
 
+// Issue 13, defects 13 and 14: a run already in the output directory is not
+// replaced without --force, and --resume says why there is nothing to resume.
+TEST_F(Cli, AFinishedRunIsNotReplacedWithoutForceAndResumeSaysWhatHappened) {
+  good_bed();
+  put("c.toml", tiny({{"bed.width", "10"}}));
+  ASSERT_EQ(cli({"run", "c.toml", "--bed", "bed.ckpt", "-o", "out", "-q"}).code, 0);
+  const auto summary = slurp(work / "out" / "summary.json");
+  EXPECT_TRUE(rejected(cli({"run", "c.toml", "--bed", "bed.ckpt", "-o", "out", "-q"}),
+                       {"out holds a run already", "--force"}));
+  EXPECT_EQ(slurp(work / "out" / "summary.json"), summary) << "the refused run touched the finished one";
+  EXPECT_TRUE(rejected(cli({"run", "--resume", "out"}), {"no checkpoint.ckpt", "it finished"}));
+  // As if killed before its first checkpoint: the configuration is there, no checkpoint.
+  fs::remove(work / "out" / "final.ckpt");
+  fs::remove(work / "out" / "summary.json");
+  EXPECT_TRUE(rejected(cli({"run", "--resume", "out"}),
+                       {"stopped before its first checkpoint", "dragdem run out/config.toml -o out --force"}));
+  const auto f = cli({"run", "c.toml", "--bed", "bed.ckpt", "-o", "out", "-q", "--force"});
+  EXPECT_EQ(f.code, 0) << f;
+  EXPECT_THAT(slurp(work / "out" / "summary.json"), HasSubstr("\"status\": \"ok\""));
+}
+
 TEST_F(Cli, RunRejectsAMissingBedFile) {
   put("c.toml", tiny());
   EXPECT_TRUE(rejected(cli({"run", "c.toml", "--bed", "missing.ckpt", "-q"}), {"missing.ckpt", "does not exist"},
