@@ -3,6 +3,8 @@
 // a non-zero exit code (1: bad input, 2: the simulation failed).
 #include <omp.h>
 
+#include <csignal>
+
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -79,6 +81,10 @@ void print_summary(const nlohmann::json& s, const std::string& dir) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Past a file size limit (ulimit -f) the kernel would kill us with SIGXFSZ,
+  // mid-write and without a word; ignored, the write fails with EFBIG and the
+  // run stops as on a full disk: a message, exit 1, the last checkpoint intact.
+  ::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"dragdem: 2D granular DEM (LAMMPS gran/hertz/history contacts) of a shaped intruder dragged "
                "through a bed of disks"};
   app.require_subcommand(1);

@@ -173,7 +173,8 @@ const std::vector<Field>& fields() {
       v.push_back(f);
     }
     // [bed]
-    v.push_back(number("bed", "width", 0, kInf, true, [](Config& c) -> double& { return c.bed.width; }));
+    // A box beyond 1e6 d would allocate its wall and cells before any geometry check.
+    v.push_back(number("bed", "width", 0, 1e6, true, [](Config& c) -> double& { return c.bed.width; }));
     v.push_back(integer<int>("bed", "grains", 1, 100'000'000, [](Config& c) -> int& { return c.bed.grains; }));
     v.push_back(number("bed", "diameter_min", 0, kInf, true, [](Config& c) -> double& { return c.bed.diameter_min; }));
     v.push_back(number("bed", "diameter_max", 0, kInf, true, [](Config& c) -> double& { return c.bed.diameter_max; }));

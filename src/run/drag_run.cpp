@@ -552,9 +552,14 @@ Drag start_fresh(config::Config c, const RunOptions& opt) {
   if (intruder.shape.id != "imported" && intruder.shape.id != shape_of(c).id)
     throw Error(fmt::format("bed '{}' was prepared for intruder {}, but intruder.shape = \"{}\"", d.origin,
                             intruder.shape.id, c.intruder.shape));
+  // config.toml records what ran: the bed's own size, not the keys it overrides.
   if (bed.box_width != c.bed.width) {
     say(opt.quiet, fmt::format("[run] note: the bed is {} d wide; bed.width = {} is ignored", bed.box_width, c.bed.width));
     c.bed.width = bed.box_width;
+  }
+  if (const auto grains = static_cast<int>(bed.particles.count(Role::Grain)); grains != c.bed.grains) {
+    say(opt.quiet, fmt::format("[run] note: the bed has {} grains; bed.grains = {} is ignored", grains, c.bed.grains));
+    c.bed.grains = grains;
   }
   fs::create_directories(d.dir);
   io::write_file_atomically(d.dir / "config.toml", config::to_toml(c));

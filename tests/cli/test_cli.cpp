@@ -228,7 +228,9 @@ std::vector<ConfigCase> config_cases() {
       {"number for a string", tiny({{"run.name", "3"}}), {"run.name = 3", "string"}},
       {"negative friction", tiny({{"material.mu", "-0.1"}}), {"c.toml", "material.mu = -0.1", "[0, 100]"}},
       {"no grains", tiny({{"bed.grains", "0"}}), {"c.toml", "bed.grains = 0", "an integer in [1, 100000000]"}},
-      {"negative width", tiny({{"bed.width", "-5"}}), {"c.toml", "bed.width = -5", "a number > 0"}},
+      {"negative width", tiny({{"bed.width", "-5"}}), {"c.toml", "bed.width = -5", "a number in (0, 1000000]"}},
+      // Issue 13, defect 11: a box that would exhaust memory before any geometry check.
+      {"enormous width", tiny({{"bed.width", "1e9"}}), {"c.toml", "bed.width = 1000000000.0", "a number in (0, 1000000]"}},
       {"nan", tiny({{"material.mu", "nan"}}), {"material.mu = nan", "[0, 100]"}},
       {"infinite velocity", tiny({{"intruder.velocity", "inf"}}), {"intruder.velocity = inf", "[0, 1000]"}},
       {"negative seed", tiny({{"run.seed", "-1"}}), {"run.seed = -1", "an integer in [0,"}},
@@ -520,6 +522,19 @@ TEST_F(Cli, AFinishedRunIsNotReplacedWithoutForceAndResumeSaysWhatHappened) {
   const auto f = cli({"run", "c.toml", "--bed", "bed.ckpt", "-o", "out", "-q", "--force"});
   EXPECT_EQ(f.code, 0) << f;
   EXPECT_THAT(slurp(work / "out" / "summary.json"), HasSubstr("\"status\": \"ok\""));
+}
+
+// Issue 13, defect 10: a bed's own size wins over the keys it overrides; the
+// run says so and config.toml records what ran.
+TEST_F(Cli, ConfigTomlRecordsTheBedThatRanNotTheKeysItOverrides) {
+  good_bed();
+  put("c.toml", tiny({{"bed.width", "10"}}));
+  const auto r = cli({"run", "c.toml", "--bed", "bed.ckpt", "--set", "bed.grains=1000", "-o", "out"});
+  ASSERT_EQ(r.code, 0) << r;
+  EXPECT_THAT(r.output, HasSubstr("bed.grains = 1000 is ignored"));
+  const auto toml = slurp(work / "out" / "config.toml");
+  EXPECT_THAT(toml, Not(HasSubstr("grains = 1000")));
+  EXPECT_THAT(slurp(work / "out" / "summary.json"), HasSubstr("\"grains\": "));
 }
 
 TEST_F(Cli, RunRejectsAMissingBedFile) {

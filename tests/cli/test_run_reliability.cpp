@@ -2,8 +2,9 @@
 // write its outputs or is stopped by a signal.
 //
 // DiskFull: a disk that fills up (a file size limit, RLIMIT_FSIZE, set in
-// the child before exec with SIGXFSZ ignored, so that write() fails with
-// EFBIG as on a full disk) and an output directory that cannot be created or
+// the child before exec with SIGXFSZ at its default, as after `ulimit -f`;
+// dragdem ignores it, so write() fails with EFBIG as on a full disk) and an
+// output directory that cannot be created or
 // written. Each must end with a non-zero exit and a message naming the file,
 // and must leave the last complete checkpoint and the outputs as they were,
 // so that the run can be resumed once there is room and then ends exactly as
@@ -89,9 +90,9 @@ class Child {
       if (in < 0 || ::dup2(fds[1], 1) < 0 || ::dup2(fds[1], 2) < 0 || ::dup2(in, 0) < 0 || ::chdir(cwd.c_str()) != 0)
         ::_exit(126);
       if (fsize) {
-        // Ignored, SIGXFSZ stays ignored across exec: write() then fails with
-        // EFBIG instead of killing the process.
-        ::signal(SIGXFSZ, SIG_IGN);
+        // SIGXFSZ at its default (kill) as a user's shell leaves it after
+        // `ulimit -f`: dragdem itself must turn the limit into a write error.
+        ::signal(SIGXFSZ, SIG_DFL);
         const rlimit lim{*fsize, *fsize};
         if (::setrlimit(RLIMIT_FSIZE, &lim) != 0) ::_exit(125);
       }
