@@ -233,6 +233,13 @@ Scene from_lammps(const io::LammpsData& data, const TypeRoles& roles, const std:
                             data.xlo));
   std::vector<Vec2> idisks;
   for (const auto& a : data.atoms) {
+    // A 2D bed: every atom in the plane z = 0 and inside the box (LAMMPS would
+    // have lost or wrapped it; dragdem would stop later with advice that does not help).
+    if (a.z != 0.0)
+      throw Error(fmt::format("{}: atom {} has z = {}: a 2D bed has every atom at z = 0", file, a.id, a.z));
+    if (!(a.x >= data.xlo && a.x < data.xhi) || !(a.y >= data.ylo && a.y <= data.yhi))
+      throw Error(fmt::format("{}: atom {} at (x, y) = ({}, {}) is outside the box [{}, {}) x [{}, {}]", file, a.id,
+                              a.x, a.y, data.xlo, data.xhi, data.ylo, data.yhi));
     ParticleInit p;
     p.x = a.x;
     p.y = a.y;

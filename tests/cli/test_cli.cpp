@@ -667,6 +667,28 @@ TEST_F(Cli, ImportRejectsBrokenDataFiles) {
   }
 }
 
+// Issue 13, defect 7: atoms outside the box or off the plane are refused at
+// import, naming the atom.
+TEST_F(Cli, ImportRejectsAtomsOutsideTheBoxOrThePlane) {
+  const std::string good = good_data(), last = "28 1 0.9 1.5 9.5 1.6 0 0 0 0\n";
+  ASSERT_NE(good.find(last), std::string::npos);
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+      {"28 1 0.9 1.5 500 1.6 0 0 0 0\n", {"atom 28 at (x, y) = (500, 1.6) is outside the box"}},
+      {"28 1 0.9 1.5 9.5 -3 0 0 0 0\n", {"atom 28", "outside the box"}},
+      {"28 1 0.9 1.5 9.5 1.6 0.7 0 0 0\n", {"atom 28 has z = 0.7", "z = 0"}},
+  };
+  for (const auto& [line, needles] : cases) {
+    SCOPED_TRACE(line);
+    std::string text = good;
+    text.replace(text.find(last), last.size(), line);
+    put("bad.data", text);
+    EXPECT_TRUE(rejected(cli({"import", "bad.data", "--grain-types", "1", "--wall-types", "2", "--intruder-types", "3",
+                              "-o", "bed.ckpt", "-q"}),
+                         needles));
+    EXPECT_FALSE(fs::exists(work / "bed.ckpt"));
+  }
+}
+
 TEST_F(Cli, ImportRejectsAnUnwritableOutput) {
   put("good.data", good_data());
   EXPECT_TRUE(rejected(cli({"import", "good.data", "--grain-types", "1", "--wall-types", "2", "--intruder-types", "3",
