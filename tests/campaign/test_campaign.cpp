@@ -463,7 +463,7 @@ INSTANTIATE_TEST_SUITE_P(
                 {"[base]", "unknown section 'bead' (did you mean 'bed'?)"}},
         BadCase{"BaseWrongType", "bed.grains = 250", "bed.grains = \"many\"",
                 {"[base]: bed.grains = \"many\": expected an integer"}},
-        BadCase{"BaseOutOfRange", "bed.width = 20", "bed.width = -20", {"[base]: bed.width = -20: expected a number > 0"}},
+        BadCase{"BaseOutOfRange", "bed.width = 20", "bed.width = -20", {"[base]: bed.width = -20: expected a number in (0, 1000000]"}},
         BadCase{"BaseSetsAGridKey", "bed.width = 20", "bed.width = 20\nintruder.velocity = 3",
                 {"base.intruder.velocity = 3: this key is set by each [[grid]]'s velocities"}},
         BadCase{"WrongType", "jobs = 1", "jobs = \"two\"", {"campaign.jobs = \"two\": expected an integer"}},
