@@ -435,15 +435,19 @@ void Sweep::launch_prepare(std::size_t b) {
                   c.shape, c.mu, c.depth, c.config.run.seed, users, users == 1 ? "" : "s"));
 }
 
-// An interrupted case whose run left a checkpoint of this very case: it
+// An interrupted case whose run left a checkpoint of this very case (its
+// case.toml resolves to the case's configuration): it
 // continues from there (dragdem run --resume, bit-identical to an
 // uninterrupted run) instead of starting again.
 bool Sweep::resumable(std::size_t i) const {
   const fs::path partial = partial_dir(i);
   std::error_code ec;
   if (!fs::exists(partial / "checkpoint.ckpt", ec) || !fs::exists(partial / "case.toml", ec)) return false;
+  // The same case, read by this binary: a key added since fills in its
+  // default, so a newer dragdem still continues an older one's run.
   try {
-    return io::read_file(partial / "case.toml") == case_toml(i);
+    const auto c = config::parse_config(io::read_file(partial / "case.toml"), (partial / "case.toml").string());
+    return config::to_toml(c) == cp_.cases[i].config_toml;
   } catch (const Error&) {
     return false;
   }

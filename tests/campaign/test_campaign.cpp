@@ -699,6 +699,15 @@ TEST_F(Sweep, AnInterruptedCaseContinuesFromItsCheckpointAsIfNeverStopped) {
   int st = 0;
   ASSERT_EQ(::waitpid(pid, &st, 0), pid);
   ASSERT_TRUE(checkpointed) << slurp(dir / "first.log");
+  // As if the case had been started by an older dragdem, which lacked a key
+  // since added: the resolved configuration, not the text, decides.
+  for (const auto& e : fs::recursive_directory_iterator(out()))
+    if (e.path().filename() == "case.toml" && e.path().parent_path().extension() == ".partial") {
+      const auto text = slurp(e.path());
+      const auto at = text.find("allow_unsettled = false\n");
+      ASSERT_NE(at, std::string::npos);
+      spit(e.path(), text.substr(0, at) + text.substr(at + 24));
+    }
   const auto r = sweep(f, "-q");
   ASSERT_EQ(r.code, 0) << r;
   expect_complete(out(), 4);
