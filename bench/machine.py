@@ -5,7 +5,7 @@ import subprocess
 
 def machine_and_tree():
     """The CPU model and widest vector extension, and the commit timed: the
-    ratio differs between machines (docs: README, Performance), so every
+    ratio differs between machines (docs/performance.md), so every
     summary says where and what it measured."""
     model, flags = "unknown CPU", set()
     try:

@@ -13,7 +13,7 @@ namespace dragdem::campaign {
 struct EstimateOptions {
   // Measured speed of one case on one thread (ns per grain-step): the
   // reference bed ran at 37 to 45 ns on this project's 2-core machines
-  // (README, Performance).
+  // (docs/performance.md).
   double ns_per_grain_step = 45;
   // Simulated time a bed takes to pour and settle: the study's 7000-grain
   // bed settled after t = 28 (29 s on 2 threads).

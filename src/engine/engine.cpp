@@ -192,7 +192,7 @@ void Engine::rebuild() {
 }
 
 void Engine::balance(int threads) {
-  // Weights from the phases' measured costs per item (README, Performance):
+  // Weights from the phases' measured costs per item (docs/performance.md):
   // about 2.8 ns per entry tested, 13 ns per touching contact evaluated and
   // summed, 2 ns per reverse entry and 1 ns per particle kicked. The
   // bottom of the bed has more contacts than its top, so equal particle
