@@ -229,8 +229,7 @@ int main(int argc, char** argv) {
                                             fmt::format("bed-{}.ckpt", run::bed_key(cfg))
                                       : fs::path(prep_out);
       if (out.has_parent_path()) fs::create_directories(out.parent_path());
-      if (!ck.meta.value("settled", true) && !cfg.bed.allow_unsettled) io::write_checkpoint(run::unsettled_path(out), ck);
-      run::require_settled(ck, cfg, run::unsettled_path(out));
+      run::require_settled(ck, cfg, out);
       io::write_checkpoint(out, ck);
       fmt::print("bed written to {}\n", out.string());
     } else if (*imp) {

@@ -248,7 +248,7 @@ io::Checkpoint prepare_bed(const config::Config& c, bool quiet) {
   return checkpoint_of(e, meta);
 }
 
-void require_settled(const io::Checkpoint& bed, const config::Config& c, const fs::path& kept) {
+void require_settled(const io::Checkpoint& bed, const config::Config& c, const fs::path& bed_file) {
   if (bed.meta.value("settled", true)) return;
   if (c.bed.allow_unsettled) {
     fmt::print(stderr, "[prepare] WARNING: the bed did not settle within bed.settle_max_time = {} (kinetic energy per "
@@ -256,18 +256,17 @@ void require_settled(const io::Checkpoint& bed, const config::Config& c, const f
                c.bed.settle_max_time, bed.meta.value("ke_per_grain", 0.0));
     return;
   }
+  // Kept beside where the bed would have gone, never under the usable bed's name.
+  fs::path kept = bed_file;
+  kept.replace_extension(".unsettled.ckpt");
+  if (kept.has_parent_path()) fs::create_directories(kept.parent_path());
+  io::write_checkpoint(kept, bed);
   throw SimulationError(fmt::format(
       "the bed did not settle within bed.settle_max_time = {} (kinetic energy per grain {:.3g} after t = {:.4g}; "
       "bed.settle_ke = {:.3g}). It is kept for inspection as {}, not as a usable bed: raise bed.settle_max_time, "
       "bed.settle_ke, or set bed.allow_unsettled = true to use it anyway",
       c.bed.settle_max_time, bed.meta.value("ke_per_grain", 0.0), bed.meta.value("settle_time", 0.0), c.bed.settle_ke,
       kept.string()));
-}
-
-fs::path unsettled_path(const fs::path& bed_file) {
-  fs::path p = bed_file;
-  p.replace_extension(".unsettled.ckpt");
-  return p;
 }
 
 io::Checkpoint obtain_bed(const config::Config& c, const RunOptions& opt, std::string& origin) {
@@ -288,14 +287,7 @@ io::Checkpoint obtain_bed(const config::Config& c, const RunOptions& opt, std::s
     }
   }
   auto ck = prepare_bed(c, opt.quiet);
-  if (!ck.meta.value("settled", true) && !c.bed.allow_unsettled) {
-    // Kept beside where the bed would have gone, never in the cache's name.
-    const fs::path kept = unsettled_path(cached.empty() ? fs::path(fmt::format("bed-{}.ckpt", bed_key(c))) : cached);
-    if (kept.has_parent_path()) fs::create_directories(kept.parent_path());
-    io::write_checkpoint(kept, ck);
-    require_settled(ck, c, kept);
-  }
-  require_settled(ck, c, {});  // the warning of an allowed unsettled bed
+  require_settled(ck, c, cached.empty() ? fs::path(fmt::format("bed-{}.ckpt", bed_key(c))) : cached);
   if (!cached.empty()) {
     fs::create_directories(cached.parent_path());
     io::write_checkpoint(cached, ck);

@@ -78,11 +78,11 @@ io::Checkpoint prepare_bed(const config::Config& c, bool quiet);
 // The bed a run uses: the given file, else the cache (by a hash of the
 // bed-defining keys), else a freshly prepared one (saved to the cache).
 io::Checkpoint obtain_bed(const config::Config& c, const RunOptions& opt, std::string& origin);
-// Throws SimulationError (naming `kept`, where the caller saved it) when the
-// bed's metadata says it did not settle: an unsettled bed is not a bed to drag through.
-void require_settled(const io::Checkpoint& bed, const config::Config& c, const std::filesystem::path& kept);
-// Where an unsettled bed meant for bed_file is kept: bed-<key>.unsettled.ckpt.
-std::filesystem::path unsettled_path(const std::filesystem::path& bed_file);
+// When the bed's metadata says it did not settle: a warning if
+// bed.allow_unsettled, else the bed is written beside bed_file as
+// <name>.unsettled.ckpt for inspection and SimulationError names it: an
+// unsettled bed is not a bed to drag through.
+void require_settled(const io::Checkpoint& bed, const config::Config& c, const std::filesystem::path& bed_file);
 
 // A LAMMPS data file imported as a bed checkpoint.
 io::Checkpoint import_bed(const std::filesystem::path& data, const scene::TypeRoles& roles, bool quiet);
