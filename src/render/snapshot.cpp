@@ -198,12 +198,22 @@ std::size_t nearest_frame(const RunInfo& run, const std::vector<io::DumpFrameDat
 // ------------------------------------------------------------ geometry of the image
 
 Region region_around(const Frame& f, double window) {
-  double ylo = f.centre.y, yhi = f.centre.y;
+  double xlo = f.centre.x, xhi = f.centre.x, ylo = f.centre.y, yhi = f.centre.y;
   for (std::size_t i = 0; i < f.size(); ++i) {
+    xlo = std::min(xlo, f.x[i] - f.radius[i]);
+    xhi = std::max(xhi, f.x[i] + f.radius[i]);
     ylo = std::min(ylo, f.y[i] - f.radius[i]);
     yhi = std::max(yhi, f.y[i] + f.radius[i]);
   }
-  return {f.centre.x - window, f.centre.x + window, std::max(ylo, f.centre.y - window),
+  // A window wider than the bed shows the whole bed (with one periodic image
+  // each side at most): a huge window would otherwise draw each disk at
+  // millions of images.
+  if (f.box_width > 0) {
+    const double half = std::min(window, f.box_width);
+    return {f.centre.x - half, f.centre.x + half, std::max(ylo, f.centre.y - window),
+            std::min(yhi, f.centre.y + window)};
+  }
+  return {std::max(xlo, f.centre.x - window), std::min(xhi, f.centre.x + window), std::max(ylo, f.centre.y - window),
           std::min(yhi, f.centre.y + window)};
 }
 

@@ -77,8 +77,9 @@ struct Region {
   double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
 };
 
-// x: the intruder centroid +- window; y: the same, clipped to the extent of
-// the disks (so no empty rows below the wall or far above the bed).
+// x: the intruder centroid +- window, at most +- one box width (periodic) or
+// the disks' extent; y: the same, clipped to the extent of the disks (so no
+// empty rows below the wall or far above the bed).
 Region region_around(const Frame& f, double window);
 
 struct ImageSize {

@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -276,6 +277,25 @@ TEST_F(Snapshot, WallIsGreyAndAWindowWiderThanTheBoxRepeatsItPeriodically) {
     }
   EXPECT_GT(walls, 3);
   EXPECT_GT(pairs, 10);
+}
+
+TEST_F(Snapshot, AHugeWindowShowsTheWholeBedAtMostOnceEachSideAndReturnsAtOnce) {
+  // It drew every disk at each of ~1e8 periodic images and hung.
+  for (const char* window : {"1e9", "1e300"}) {
+    const auto r = cli({"snapshot", "run", "--window", window, "--width", "200", "--out", "huge"});
+    ASSERT_EQ(r.code, 0) << r;
+    const auto f = render::frame_from_checkpoint(render::read_run(run_dir()));
+    const auto region = render::region_around(f, std::stod(window));
+    EXPECT_DOUBLE_EQ(region.x1 - region.x0, 2 * f.box_width);
+    double ylo = 1e300, yhi = -1e300;
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      ylo = std::min(ylo, f.y[i] - f.radius[i]);
+      yhi = std::max(yhi, f.y[i] + f.radius[i]);
+    }
+    EXPECT_DOUBLE_EQ(region.y0, ylo);
+    EXPECT_DOUBLE_EQ(region.y1, yhi);
+    EXPECT_TRUE(report::png_size(root() / "huge" / "final.png"));
+  }
 }
 
 TEST_F(Snapshot, DumpFramesNearestEachTime) {
