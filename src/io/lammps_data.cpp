@@ -7,6 +7,8 @@
 #include <iterator>
 #include <numbers>
 #include <optional>
+#include <set>
+#include <string>
 #include <string_view>
 #include <unordered_map>
 
@@ -81,6 +83,19 @@ std::string join(const std::vector<std::string_view>& t, std::size_t from) {
   return s;
 }
 
+// The section names LAMMPS's read_data knows (and so may write); any other
+// non-numeric line is damage, not the start of a section.
+bool is_section_name(const std::string& name) {
+  static const std::set<std::string, std::less<>> kNames = {
+      "Atoms",           "Velocities",      "Masses",           "Ellipsoids",          "Lines",
+      "Triangles",       "Bodies",          "Bonds",            "Angles",              "Dihedrals",
+      "Impropers",       "Pair Coeffs",     "PairIJ Coeffs",    "Bond Coeffs",         "Angle Coeffs",
+      "Dihedral Coeffs", "Improper Coeffs", "BondBond Coeffs",  "BondAngle Coeffs",    "MiddleBondTorsion Coeffs",
+      "EndBondTorsion Coeffs", "AngleTorsion Coeffs", "AngleAngleTorsion Coeffs", "BondBond13 Coeffs",
+      "AngleAngle Coeffs"};
+  return kNames.contains(name);
+}
+
 class Parser {
  public:
   Parser(const std::filesystem::path& path, const std::string& text) : path_(path) {
@@ -116,6 +131,10 @@ class Parser {
   }
   [[noreturn]] void fail(const std::string& what) const {
     throw Error(fmt::format("{}: {}", path_.string(), what));
+  }
+  [[noreturn]] void not_a_line(const Line& l, const char* expected) const {
+    fail(l.number, fmt::format("'{}' is neither {} nor a section name of a LAMMPS data file", join(l.tokens, 0),
+                               expected));
   }
   std::string truncated_hint(const Line& l) const {
     return l.number >= last_line_ ? " (truncated file?)" : "";
@@ -257,10 +276,12 @@ void Parser::atoms_section(const Line& head) {
                                    "(truncated file?)",
                                    data_.atoms.size(), n));
     const Line& l = lines_[next_];
-    if (!is_number(l.tokens.front()) && l.tokens.size() < 7)  // the next section's name
+    if (!is_number(l.tokens.front()) && l.tokens.size() < 7) {
+      if (!is_section_name(join(l.tokens, 0))) not_a_line(l, "an atom line (id type diameter density x y z)");
       fail(l.number, fmt::format("the Atoms section has {} lines but the header says {} atoms "
                                  "(count mismatch)",
                                  data_.atoms.size(), n));
+    }
     ++next_;
     if (columns == 0) {
       columns = l.tokens.size();
@@ -325,10 +346,12 @@ void Parser::velocities_section(const Line& head) {
                                    "section (truncated file?)",
                                    count, n));
     const Line& l = lines_[next_];
-    if (!is_number(l.tokens.front()) && l.tokens.size() < 7)  // the next section's name
+    if (!is_number(l.tokens.front()) && l.tokens.size() < 7) {
+      if (!is_section_name(join(l.tokens, 0))) not_a_line(l, "a velocity line (id vx vy vz wx wy wz)");
       fail(l.number, fmt::format("the Velocities section has {} lines but there are {} atoms "
                                  "(count mismatch)",
                                  count, n));
+    }
     ++next_;
     if (l.tokens.size() != 7)
       fail(l.number, fmt::format("{} columns in the Velocities section, expected 7 (id vx vy vz "
@@ -384,8 +407,12 @@ LammpsData Parser::parse() {
       // Reported after the Atoms section, whose style error says more.
       if (masses_line_ == 0) masses_line_ = head.number;
       skip_section();
-    } else {
+    } else if (is_section_name(name)) {
       skip_section();  // Pair Coeffs and the like: nothing atom_style sphere reads
+    } else {
+      fail(head.number, fmt::format("'{}' is not a section name of a LAMMPS data file (Atoms, Velocities, "
+                                    "Pair Coeffs, ...)",
+                                    name));
     }
   }
   if (masses_line_ != 0)

@@ -16,6 +16,7 @@
 #include "core/random.hpp"
 #include "engine/engine.hpp"
 #include "fmt/format.h"
+#include "fmt/ranges.h"
 #include "io/atomic_file.hpp"
 #include "io/lammps_dump.hpp"
 #include "io/table.hpp"
@@ -312,10 +313,12 @@ io::Checkpoint import_bed(const fs::path& data, const scene::TypeRoles& roles, b
     e.setup();
   } catch (const SimulationError& err) {
     // Particle k of the store is atom k of the file's Atoms section.
-    std::string atoms;
-    for (auto k : err.particles()) atoms += fmt::format(" {}", d.atoms.at(k).id);
-    throw Error(fmt::format("{}: atoms{} overlap by more than {} of the smaller radius; a bed to import must be "
-                            "free of such overlaps (is it settled?)",
+    std::vector<std::int64_t> ids;
+    for (auto k : err.particles()) ids.push_back(d.atoms.at(k).id);
+    const std::string atoms = ids.size() == 2 ? fmt::format("atoms {} and {}", ids[0], ids[1])
+                                              : fmt::format("atoms {}", fmt::join(ids, ", "));
+    throw Error(fmt::format("{}: {} (LAMMPS ids) overlap by more than {} of the smaller radius; a bed to import must "
+                            "be free of such overlaps (is it settled?)",
                             data.string(), atoms, ep.max_overlap_fraction));
   }
   json meta = {{"kind", "bed"}, {"intruder", scene::to_json(sc.intruder)}, {"imported_from", data.string()},

@@ -705,7 +705,8 @@ TEST_F(Cli, ImportOfOverlappingDisksIsBadInputNamingTheFile) {
   const auto file = (kFixtures / "io" / "lmp_sphere2d.data").string();
   const auto r = cli({"import", file, "--grain-types", "1", "--wall-types", "2", "--intruder-types", "3", "-o",
                       "bed.ckpt", "-q"});
-  EXPECT_TRUE(rejected(r, {"lmp_sphere2d.data", "overlap"}));
+  // Atoms 1 and 43 of the file: 0.87 apart, with radii 0.5 and 0.46.
+  EXPECT_TRUE(rejected(r, {"lmp_sphere2d.data", "atoms 1 and 43 (LAMMPS ids) overlap"}));
   EXPECT_THAT(r.output, Not(HasSubstr("time step")));
   EXPECT_TRUE(tree().empty());
 }

@@ -304,6 +304,22 @@ TEST_F(LammpsDataTest, RejectsGarbageNumbers) {
   expect_error("garbage_header.data", replace_once(good, "0 10 xlo xhi", "0 1O xlo xhi"), {"1O"});
 }
 
+TEST_F(LammpsDataTest, AGarbageLineIsNamedNotTakenForTheNextSection) {
+  // Short non-numeric lines inside a section were read as the next section's
+  // name and reported as a count mismatch.
+  expect_error("garbage_atom_line.data", replace_once(good, "\n2 2 1 1.5 1.5 0.5", "\nhello world\n2 2 1 1.5 1.5 0.5"),
+               {":13:", "'hello world'", "neither an atom line"});
+  const auto vel = good.find("Velocities");
+  std::string text = good;
+  text.insert(text.find("\n2 0 0 0", vel), "\noops");
+  expect_error("garbage_velocity_line.data", text, {"'oops'", "neither a velocity line"});
+  expect_error("garbage_section.data", replace_once(good, "Velocities", "Velocitys"),
+               {"'Velocitys'", "not a section name"});
+  // A real section name after too few atoms is still a count mismatch.
+  expect_error("early_section.data", replace_once(good, "\n2 2 1 1.5 1.5 0.5", "\nPair Coeffs\n2 2 1 1.5 1.5 0.5"),
+               {"count mismatch"});
+}
+
 TEST_F(LammpsDataTest, RejectsNonPositiveDiameterAndDensity) {
   expect_error("zero_d.data", replace_once(good, "\n2 2 1 1.5 1.5", "\n2 2 0 1.5 1.5"),
                {"diameter", "positive"});
