@@ -6,6 +6,7 @@
 #include <csignal>
 
 #include <filesystem>
+#include <optional>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -15,6 +16,7 @@
 #include "config/config.hpp"
 #include "core/error.hpp"
 #include "fmt/format.h"
+#include "fmt/ranges.h"
 #include "io/checkpoint.hpp"
 #include "campaign/estimate.hpp"
 #include "campaign/sweep.hpp"
@@ -54,10 +56,10 @@ config::Config load(const Common& c) {
 void print_summary(const nlohmann::json& s, const std::string& dir) {
   const auto& m = s.at("means");
   const auto& ss = s.at("steady_state");
-  fmt::print("\n{} {} at v = {}, mu = {}, depth h = {:.2f}: {} steps, {:.1f} ns per grain-step ({} threads)\n",
+  fmt::print("\n{} {} at v = {}, mu = {}, depth h = {:.2f}: {} steps, {:.1f} ns per grain-step ({} thread{})\n",
              s.at("name").get<std::string>(), s.at("shape").get<std::string>(), s.at("velocity").get<double>(),
              s.at("mu").get<double>(), s.at("depth").get<double>(), s.at("steps").get<long>(),
-             s.at("ns_per_grain_step").get<double>(), s.at("threads").get<int>());
+             s.at("ns_per_grain_step").get<double>(), s.at("threads").get<int>(), s.at("threads").get<int>() == 1 ? "" : "s");
   if (!m.contains("F_D")) {
     fmt::print("no statistics: {}\n", ss.value("reason", "run too short"));
     return;
@@ -76,6 +78,19 @@ void print_summary(const nlohmann::json& s, const std::string& dir) {
   fmt::print("(mean ± standard error from the autocorrelation function; forces in rho g d^2)\n");
   fmt::print("outputs in {}/: config.toml, series.csv{}, summary.json, profile_theta.csv, final.ckpt\n", dir,
              fs::exists(fs::path(dir) / "series.csv.gz") ? ".gz" : "");
+}
+
+// CLI11 answers a mistyped subcommand with "A subcommand is required".
+std::optional<std::string> unknown_subcommand(CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return std::nullopt;
+  std::vector<std::string> names;
+  for (const auto* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    if (sub->get_name() == argv[1]) return std::nullopt;
+    names.push_back(sub->get_name());
+  }
+  return fmt::format("dragdem: error: unknown subcommand '{}'; the subcommands are {}\nRun with --help for more "
+                     "information.\n",
+                     argv[1], fmt::join(names, ", "));
 }
 
 }  // namespace
@@ -193,6 +208,13 @@ int main(int argc, char** argv) {
                                          "speed at the top of the colour scale in sqrt(g d) (default: the "
                                          "intruder speed, else the grains' 99th percentile)");
 
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return fmt::format("dragdem: error: {}\nRun with --help for more information.\n", e.what());
+  });
+  if (const auto unknown = unknown_subcommand(app, argc, argv)) {
+    std::fputs(unknown->c_str(), stderr);
+    return 1;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -224,11 +246,11 @@ int main(int argc, char** argv) {
                                                                   : cfg.run.output));
     } else if (*prep) {
       const auto cfg = load(prep_opts);
-      const auto ck = run::prepare_bed(cfg, prep_opts.quiet);
       fs::path out = prep_out.empty() ? fs::path(cfg.bed.cache.empty() ? "." : cfg.bed.cache) /
                                             fmt::format("bed-{}.ckpt", run::bed_key(cfg))
                                       : fs::path(prep_out);
-      if (out.has_parent_path()) fs::create_directories(out.parent_path());
+      io::require_writable_directory(out);  // before the pour, which may take minutes
+      const auto ck = run::prepare_bed(cfg, prep_opts.quiet);
       run::require_settled(ck, cfg, out);
       io::write_checkpoint(out, ck);
       fmt::print("bed written to {}\n", out.string());

@@ -125,9 +125,9 @@ void validate(const ShapeSpec& s) {
   }
   const bool needs_equal = s.kind == ShapeKind::Square || s.kind == ShapeKind::Disk;
   if (needs_equal && !nearly_equal(s.length_x, s.length_y)) {
-    throw Error(fmt::format("shape {}: a {} needs equal x and y extents; use a {} for {} x {}",
+    throw Error(fmt::format("shape {}: a {} needs equal x and y extents; use {} for {} x {}",
                             describe(s), kind_name(s.kind),
-                            s.kind == ShapeKind::Square ? "rectangle" : "ellipse", s.length_x,
+                            s.kind == ShapeKind::Square ? "a rectangle" : "an ellipse", s.length_x,
                             s.length_y));
   }
 }

@@ -73,6 +73,14 @@ SurfaceDisks build_surface_disks(const ShapeSpec& s, double ds) {
     throw Error(fmt::format("surface disks of {}: the disk diameter ds must be positive and "
                             "finite, got {}", s.id, ds));
   }
+  // Past a million disks the intruder would outweigh any bed (and the counts
+  // below would overflow long before ds reaches 1e-30).
+  constexpr double kMaxDisks = 1e6;
+  if (perimeter(s) / ds > kMaxDisks) {
+    throw Error(fmt::format("surface disks of {}: ds = {} would put {:.3g} disks on an outline of length {:.6g}, more "
+                            "than the {:.0e} allowed; use a larger intruder.surface_diameter",
+                            s.id, ds, perimeter(s) / ds, perimeter(s), kMaxDisks));
+  }
   SurfaceDisks disks;
   disks.diameter = ds;
   disks.centres = geom::is_polygon(s.kind) ? polygon_centres(s, ds) : curve_centres(s, ds);

@@ -197,7 +197,7 @@ const std::vector<Field>& fields() {
     v.push_back(number("intruder", "depth", 0, kInf, false, [](Config& c) -> double& { return c.intruder.depth; }));
     v.push_back(optional_number("intruder", "y", 0, kInf, [](Config& c) -> std::optional<double>& { return c.intruder.y; }));
     v.push_back(optional_number("intruder", "x", 0, kInf, [](Config& c) -> std::optional<double>& { return c.intruder.x; }));
-    v.push_back(number("intruder", "velocity", 0, 1000, false, [](Config& c) -> double& { return c.intruder.velocity; }));
+    v.push_back(number("intruder", "velocity", 0, 1000, true, [](Config& c) -> double& { return c.intruder.velocity; }));
     v.push_back(number("intruder", "travel", 0, kInf, true, [](Config& c) -> double& { return c.intruder.travel; }));
     v.push_back(number("intruder", "target_error", 0, 1, false, [](Config& c) -> double& { return c.intruder.target_error; }));
     v.push_back(number("intruder", "min_travel", 0, kInf, false, [](Config& c) -> double& { return c.intruder.min_travel; }));

@@ -54,6 +54,15 @@ std::filesystem::path temporary_name(const std::filesystem::path& path) {
 
 }  // namespace
 
+void require_writable_directory(const std::filesystem::path& file) {
+  const std::filesystem::path dir = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error(fmt::format("cannot create the directory '{}' for '{}': {}", dir.string(), file.string(), ec.message()));
+  if (::access(dir.c_str(), W_OK | X_OK) != 0)
+    throw Error(fmt::format("cannot write into '{}' (for '{}'): {}", dir.string(), file.string(), std::strerror(errno)));
+}
+
 void write_file_atomically(const std::filesystem::path& path, std::string_view bytes) {
   if (path.empty() || path.filename().empty())
     throw Error(fmt::format("cannot write '{}': not a file name", path.string()));

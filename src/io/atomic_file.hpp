@@ -26,6 +26,12 @@ namespace dragdem::io {
 // and leaves the previous target untouched.
 void write_file_atomically(const std::filesystem::path& path, std::string_view bytes);
 
+// Makes the directory that `file` will be written into (its parent; "." when
+// it has none) and checks that it can be written, so that a long computation
+// whose result goes there fails before it starts, not after. Throws Error
+// naming the directory and the reason.
+void require_writable_directory(const std::filesystem::path& file);
+
 // Removes, in `dir`, the temporary files write_file_atomically left behind
 // when its process was killed mid-write (SIGKILL, power loss): those named
 // as it names them whose process id is not a running process. Returns the

@@ -644,7 +644,7 @@ int plot(const fs::path& db, const fs::path& out_dir0) {
                             rc, cmd));
   if (!fs::exists(manifest)) throw Error("dragdem plot: the plotting script wrote no " + manifest.string());
   const json m = json::parse(io::read_file(manifest));
-  int bad = 0;
+  int bad = 0, drawn = 0;
   for (const auto& f : figure_specs()) {
     if (!m.contains("figures") || !m["figures"].contains(f.name)) {
       std::string why = "not drawn";
@@ -661,9 +661,13 @@ int plot(const fs::path& db, const fs::path& out_dir0) {
       continue;
     }
     fmt::print("[plot] wrote {} ({}x{}) and {}\n", png.string(), sz->width, sz->height, pdf.filename().string());
+    ++drawn;
   }
   for (const auto& w : warnings) fmt::print("[plot] note: {}\n", w);
   if (bad) throw Error(fmt::format("dragdem plot: {} figure(s) missing or of the wrong size", bad));
+  if (drawn == 0)
+    throw Error(fmt::format("dragdem plot: {} has no data any figure can be drawn from (each was skipped, see above)",
+                            db.string()));
   return 0;
 }
 

@@ -12,6 +12,7 @@
 
 #include "analysis/statistics.hpp"
 #include "analysis/steady_window.hpp"
+#include "body/shapes.hpp"
 #include "core/error.hpp"
 #include "core/random.hpp"
 #include "engine/engine.hpp"
@@ -37,9 +38,12 @@ void say(bool quiet, const std::string& s) {
 
 body::ShapeSpec shape_of(const config::Config& c) {
   auto s = body::default_shape(c.intruder.shape);
-  if (c.intruder.length_x || c.intruder.length_y)
-    s = body::with_size(s, c.intruder.length_x.value_or(s.length_x), c.intruder.length_y.value_or(s.length_y));
-  return s;
+  if (!c.intruder.length_x && !c.intruder.length_y) return s;
+  try {
+    return body::with_size(s, c.intruder.length_x.value_or(s.length_x), c.intruder.length_y.value_or(s.length_y));
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: intruder.length_x / intruder.length_y: {}", c.source, e.what()));
+  }
 }
 
 double top_of(const Particles& ps) {
@@ -172,6 +176,11 @@ scene::Placement placement(const config::Config& c) {
   pl.x = c.intruder.x;
   pl.y = c.intruder.y;
   pl.depth = c.intruder.depth;
+  try {
+    (void)body::build_surface_disks(pl.shape, pl.surface_diameter);  // refused here, it names its key
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: intruder.surface_diameter = {}: {}", c.source, pl.surface_diameter, e.what()));
+  }
   return pl;
 }
 
@@ -287,10 +296,10 @@ io::Checkpoint obtain_bed(const config::Config& c, const RunOptions& opt, std::s
       return io::read_checkpoint(cached);
     }
   }
+  if (!cached.empty()) io::require_writable_directory(cached);  // before the pour, which may take minutes
   auto ck = prepare_bed(c, opt.quiet);
   require_settled(ck, c, cached.empty() ? fs::path(fmt::format("bed-{}.ckpt", bed_key(c))) : cached);
   if (!cached.empty()) {
-    fs::create_directories(cached.parent_path());
     io::write_checkpoint(cached, ck);
     origin = cached.string() + " (prepared now)";
   } else {
@@ -479,6 +488,13 @@ struct Drag {
   std::int64_t checks = 0;                  // error checks made (this invocation and before)
   int checkpoints = 0;                      // periodic checkpoints written by this invocation
   std::size_t grains = 0;
+  int resumes = 0;                          // times this run was continued from a checkpoint
+  double wall_before = 0;                   // drag seconds of the invocations before, up to their last checkpoint
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();  // this invocation's drag start
+
+  double wall_seconds() const {
+    return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
 
   std::int64_t done() const { return e->step_count() - step0; }
   fs::path series_path() const {
@@ -491,7 +507,7 @@ struct Drag {
     if (dump) dump->flush();
     meta["run_state"] = {{"step0", step0}, {"total_steps", total_steps}, {"config", config::to_toml(c)},
                          {"recorder", rec.state()}, {"dump_frames", dump ? dump->frames_written() : 0},
-                         {"checks", checks}};
+                         {"checks", checks}, {"wall_seconds", wall_seconds()}, {"resumes", resumes}};
     io::write_checkpoint(file, checkpoint_of(*e, meta));
   }
 };
@@ -634,6 +650,8 @@ Drag start_resume(const fs::path& dir, const RunOptions& opt) {
   d.rec.restore(rs.at("recorder"));
   d.length = run_length(d.c.intruder, d.ts.dt, d.ts.steps_per_sample, d.rec.stats_bin);
   d.checks = rs.value("checks", std::int64_t{0});
+  d.wall_before = rs.value("wall_seconds", 0.0);
+  d.resumes = rs.value("resumes", 0) + 1;
   open_outputs(d, d.rec.samples);
   say(opt.quiet, fmt::format("[run] resuming {} at step {} of {} ({} samples kept)", dir.string(), d.done(),
                              d.total_steps, d.rec.samples));
@@ -757,7 +775,11 @@ json summarize(Drag& d, StopReason outcome, const std::string& failure, double w
   summary["sample_interval"] = static_cast<double>(ts.steps_per_sample) * ts.dt;
   summary["stats_bin_samples"] = rec.stats_bin;
   summary["threads"] = omp_get_max_threads();
-  summary["wall_seconds"] = wall;
+  // A resumed run: the wall time of all its parts (each up to its last
+  // checkpoint), the speed of this part alone.
+  summary["wall_seconds"] = d.wall_before + wall;
+  summary["resumed"] = d.resumes;
+  if (d.resumes > 0) summary["wall_seconds_since_resume"] = wall;
   summary["ns_per_grain_step"] =
       steps_run > 0 ? wall * 1e9 / (static_cast<double>(steps_run) * static_cast<double>(d.grains)) : 0.0;
   const auto& pr = d.e->profile();
@@ -821,6 +843,7 @@ nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
                                d.c.intruder.min_travel, d.c.intruder.target_error));
 
   const auto t0 = std::chrono::steady_clock::now();
+  d.t0 = t0;
   const std::int64_t done_before = d.done();
   std::string failure;
   double output_seconds = 0;

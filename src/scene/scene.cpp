@@ -91,11 +91,19 @@ Scene pour(const BedParams& bed, const Placement& place) {
   in.shape = place.shape;
   in.surface_diameter = place.surface_diameter;
   in.centre = {place.x.value_or(0.25 * bed.width), place.y.value_or(sc.expected_surface - place.depth)};
+  const std::string where = place.y ? fmt::format("intruder.y = {}", *place.y)
+                                    : fmt::format("intruder.depth = {}", place.depth);
   if (in.centre.y + env.ymin < bed.wall_diameter + bed.diameter_max)
     throw Error(fmt::format(
-        "the intruder (bottom at y = {:.3g}) would touch the wall (top at y = {}): the depth {} is too large for a bed "
-        "whose surface is expected at y = {:.3g}; use more grains or a smaller depth",
-        in.centre.y + env.ymin, bed.wall_diameter, place.depth, sc.expected_surface));
+        "the intruder (bottom at y = {:.3g}) would touch the wall (top at y = {}): {} is too deep for a bed whose "
+        "surface is expected at y = {:.3g}; use more grains (bed.grains) or a shallower intruder",
+        in.centre.y + env.ymin, bed.wall_diameter, where, sc.expected_surface));
+  // Above the bed, the grains would fall from the intruder's height at a
+  // speed whose contact time makes settling take practically forever.
+  if (in.centre.y > sc.expected_surface)
+    throw Error(fmt::format("{} puts the intruder's centre at y = {:.3g}, above the bed's expected surface at y = {:.3g}: "
+                            "a drag needs the intruder in the bed",
+                            where, in.centre.y, sc.expected_surface));
   if (env.xmax - env.xmin > 0.5 * bed.width)
     throw Error(fmt::format("the intruder is {:.3g} d long but the box is only {} d wide: use a box at least twice "
                             "the intruder's length",
@@ -113,6 +121,10 @@ Scene pour(const BedParams& bed, const Placement& place) {
   // The pour lattice: columns across the box, rows rising from the wall.
   const double dmax = bed.diameter_max;
   const auto ncol = static_cast<long>(std::floor(bed.width / (1.05 * dmax)));
+  if (ncol < 1)
+    throw Error(fmt::format("bed.diameter_max = {} does not fit in the box: bed.width = {} must be at least 1.05 times "
+                            "the largest grain",
+                            dmax, bed.width));
   const double sx = bed.width / static_cast<double>(ncol), sy = bed.pour_spacing * dmax;
   const double jx = 0.45 * (sx - dmax), jy = 0.45 * (sy - dmax);
   std::uint64_t site = 0;

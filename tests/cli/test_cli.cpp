@@ -232,7 +232,8 @@ std::vector<ConfigCase> config_cases() {
       // Issue 13, defect 11: a box that would exhaust memory before any geometry check.
       {"enormous width", tiny({{"bed.width", "1e9"}}), {"c.toml", "bed.width = 1000000000.0", "a number in (0, 1000000]"}},
       {"nan", tiny({{"material.mu", "nan"}}), {"material.mu = nan", "[0, 100]"}},
-      {"infinite velocity", tiny({{"intruder.velocity", "inf"}}), {"intruder.velocity = inf", "[0, 1000]"}},
+      {"infinite velocity", tiny({{"intruder.velocity", "inf"}}), {"intruder.velocity = inf", "(0, 1000]"}},
+      {"zero velocity", tiny({{"intruder.velocity", "0"}}), {"intruder.velocity = 0", "(0, 1000]"}},
       {"negative seed", tiny({{"run.seed", "-1"}}), {"run.seed = -1", "an integer in [0,"}},
       {"too few contact steps", tiny({{"time.contact_steps", "1"}}), {"time.contact_steps = 1", "[5,"}},
       {"unknown shape", tiny({{"intruder.shape", "\"S9\""}}),
@@ -294,7 +295,7 @@ TEST_F(Cli, RejectsBadCommandLines) {
   put("c.toml", tiny());
   const auto before = tree();
   EXPECT_TRUE(rejected(cli({}), {"subcommand"}, kAnyBadInputCode));
-  EXPECT_TRUE(rejected(cli({"frobnicate", "c.toml"}), {"subcommand"}, kAnyBadInputCode));
+  EXPECT_TRUE(rejected(cli({"frobnicate", "c.toml"}), {"unknown subcommand 'frobnicate'", "run, prepare, import"}, 1));
   EXPECT_TRUE(rejected(cli({"run", "c.toml", "--frobnicate"}), {"--frobnicate"}, kAnyBadInputCode));
   EXPECT_TRUE(rejected(cli({"run", "c.toml", "-j", "abc"}), {"--threads", "abc"}, kAnyBadInputCode));
   EXPECT_TRUE(rejected(cli({"run", "c.toml", "--set"}), {"--set"}, kAnyBadInputCode));
@@ -309,6 +310,33 @@ TEST_F(Cli, ArgumentParserErrorsUseTheBadInputExitCode) {
   EXPECT_TRUE(rejected(cli({"run"}), {"config"}, 1));
   EXPECT_TRUE(rejected(cli({"run", "c.toml", "--frobnicate"}), {"--frobnicate"}, 1));
   EXPECT_TRUE(rejected(cli({"run", "c.toml", "-j", "abc"}), {"abc"}, 1));
+}
+
+TEST_F(Cli, ArgumentParserErrorsLookLikeEveryOtherError) {
+  // They came without the "dragdem: error:" every other message has.
+  put("c.toml", tiny());
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {}, {"run", "c.toml", "--frobnicate"}, {"run", "c.toml", "-j", "abc"}, {"snapshot"}}) {
+    const auto r = cli(args);
+    EXPECT_EQ(r.code, 1) << r;
+    EXPECT_EQ(r.output.rfind("dragdem: error: ", 0), 0u) << r;
+    EXPECT_THAT(r.output, HasSubstr("Run with --help"));
+  }
+}
+
+TEST_F(Cli, PrepareIntoAnUnusableCacheFailsBeforeItPours) {
+  // It poured and settled, then failed to write, and the bed was lost.
+  put("c.toml", tiny());
+  put("file", "not a directory");
+  for (const char* cache : {"file/beds", "file"}) {
+    SCOPED_TRACE(cache);
+    const auto r = cli({"prepare", "c.toml", "--set", std::string("bed.cache=\"") + cache + "\""});
+    EXPECT_TRUE(rejected(r, {"file"}));
+    EXPECT_THAT(r.output, Not(HasSubstr("pouring")));
+  }
+  const auto r = cli({"run", "c.toml", "--set", "bed.cache=\"file/beds\"", "-o", "out"});
+  EXPECT_TRUE(rejected(r, {"file/beds"}));
+  EXPECT_THAT(r.output, Not(HasSubstr("pouring")));
 }
 
 TEST_F(Cli, RejectsAThreadCountOutsideTheConfigurationsRange) {

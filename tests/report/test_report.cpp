@@ -593,6 +593,43 @@ TEST(ReportPieces, NotACampaignDatabaseIsAnError) {
   fs::remove_all(d, ec);
 }
 
+TEST(ReportPieces, PlotThatDrawsNothingIsAnError) {
+  // One done case too short for any statistics (no means): every figure is
+  // skipped, and plot exited 0 as if it had drawn them.
+  std::string pattern = (fs::temp_directory_path() / "dragdem-report-XXXXXX").string();
+  ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+  const fs::path d = pattern;
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((d / "one.sqlite").c_str(), &db), SQLITE_OK);
+  exec(db, kSchema);
+  exec(db, "INSERT INTO meta VALUES('name','one'),('created','2024-01-01'),('campaign_toml','# none')");
+  sqlite3_stmt* st = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db,
+                               "INSERT INTO cases(id, series, shape, mu, velocity, depth, replica, status, dir, F_D, "
+                               "F_D_err, F_L, F_L_err, N, N_err, depth_achieved, steady) "
+                               "VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+                               -1, &st, nullptr),
+            SQLITE_OK);
+  Case c{"velocity", "S1", "done", 0.1, 1.0, 105.0, 0, kNaN, kNaN, kNaN, 105.0};
+  c.steady = 0;
+  insert(db, st, c, 1, d);
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  try {
+    ::testing::internal::CaptureStdout();
+    plot(d / "one.sqlite", d / "figs");
+    ADD_FAILURE() << "expected an error; plot printed:\n" << ::testing::internal::GetCapturedStdout();
+  } catch (const Error& e) {
+    const std::string out = ::testing::internal::GetCapturedStdout(), what = e.what();
+    if (what.find("needs Python 3 with matplotlib") != std::string::npos) GTEST_SKIP() << what;
+    EXPECT_NE(what.find("no data any figure can be drawn from"), std::string::npos) << what;
+    EXPECT_NE(what.find("one.sqlite"), std::string::npos) << what;
+    EXPECT_NE(out.find("skipped"), std::string::npos) << out;
+  }
+  std::error_code ec;
+  fs::remove_all(d, ec);
+}
+
 TEST(ReportPieces, CommandLineRunsAnalyze) {
   std::string pattern = (fs::temp_directory_path() / "dragdem-report-XXXXXX").string();
   ASSERT_NE(::mkdtemp(pattern.data()), nullptr);

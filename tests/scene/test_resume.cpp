@@ -11,6 +11,7 @@
 #include "config/config.hpp"
 #include "tiny_bed.hpp"
 #include "io/atomic_file.hpp"
+#include "io/checkpoint.hpp"
 #include "run/drag_run.hpp"
 
 namespace {
@@ -82,6 +83,21 @@ TEST_F(Resume, AfterAKillSincePeriodicCheckpointTheSeriesIsByteIdentical) {
   ASSERT_TRUE(fs::exists(dir / "checkpoint.ckpt"));
   resume(dir);
   EXPECT_EQ(io::read_file(dir / "series.csv"), io::read_file(kRoot / "straight" / "series.csv"));
+}
+
+TEST_F(Resume, TheSummarySaysItWasResumedAndTimesEveryPart) {
+  // It timed only the resumed part and did not say the run had stopped.
+  const fs::path dir = kRoot / "timed";
+  EXPECT_THROW(run_to(tiny(), dir, 4321), run::Interrupted);
+  const double before = io::read_checkpoint(dir / "checkpoint.ckpt").meta.at("run_state").at("wall_seconds");
+  EXPECT_GT(before, 0);
+  const auto s = resume(dir);
+  EXPECT_EQ(s["resumed"], 1);
+  EXPECT_EQ(straight_["resumed"], 0);
+  EXPECT_FALSE(straight_.contains("wall_seconds_since_resume"));
+  const double since = s.at("wall_seconds_since_resume");
+  EXPECT_GT(since, 0);
+  EXPECT_DOUBLE_EQ(s.at("wall_seconds").get<double>(), before + since);
 }
 
 TEST_F(Resume, RefusesADirectoryWithoutACheckpoint) {
