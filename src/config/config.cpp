@@ -153,7 +153,7 @@ const std::vector<Field>& fields() {
     v.push_back(integer<int>("run", "threads", 0, 1024, [](Config& c) -> int& { return c.run.threads; }));
     // [material]
     v.push_back(number("material", "kn", 0, kInf, true, [](Config& c) -> double& { return c.material.contact.kn; }));
-    v.push_back(number("material", "kt", 0, kInf, false, [](Config& c) -> double& { return c.material.contact.kt; }));
+    v.push_back(number("material", "kt", 0, kInf, true, [](Config& c) -> double& { return c.material.contact.kt; }));
     v.push_back(number("material", "gamma_n", 0, kInf, false, [](Config& c) -> double& { return c.material.contact.gamma_n; }));
     v.push_back(number("material", "gamma_t", 0, kInf, false, [](Config& c) -> double& { return c.material.contact.gamma_t; }));
     v.push_back(number("material", "mu", 0, 100, false, [](Config& c) -> double& { return c.material.contact.mu; }));
@@ -206,9 +206,9 @@ const std::vector<Field>& fields() {
     v.push_back(number("time", "dt", 0, 1, false, [](Config& c) -> double& { return c.time.dt; }));
     v.push_back(number("time", "contact_steps", 5, 1e6, false, [](Config& c) -> double& { return c.time.contact_steps; }));
     v.push_back(number("time", "impact_margin", 0, 1000, false, [](Config& c) -> double& { return c.time.impact_margin; }));
-    v.push_back(number("time", "skin", 0, 10, true, [](Config& c) -> double& { return c.time.skin; }));
-    v.push_back(number("time", "gravity", 0, kInf, false, [](Config& c) -> double& { return c.time.gravity; }));
-    v.push_back(number("time", "max_overlap", 0, 1, true, [](Config& c) -> double& { return c.time.max_overlap; }));
+    v.push_back(number("time", "skin", 1e-3, 10, false, [](Config& c) -> double& { return c.time.skin; }));
+    v.push_back(number("time", "gravity", 0, 10, false, [](Config& c) -> double& { return c.time.gravity; }));
+    v.push_back(number("time", "max_overlap", 0.01, 1, false, [](Config& c) -> double& { return c.time.max_overlap; }));
     // [output]
     v.push_back(number("output", "sample_interval", 0, kInf, true, [](Config& c) -> double& { return c.output.sample_interval; }));
     v.push_back(integer<int>("output", "dump_every", 0, 1'000'000'000, [](Config& c) -> int& { return c.output.dump_every; }));
@@ -272,6 +272,16 @@ void check_consistency(const Config& c, const std::string& src) {
   if (c.intruder.min_travel > c.intruder.travel)
     throw Error(fmt::format("{}: intruder.min_travel = {} is longer than intruder.travel = {} (the maximum distance)",
                             src, c.intruder.min_travel, c.intruder.travel));
+  if (c.bed.width / c.bed.wall_diameter > 1e7)
+    throw Error(fmt::format("{}: bed.wall_diameter = {} in bed.width = {} makes {:.3g} wall disks, more than 1e7", src,
+                            c.bed.wall_diameter, c.bed.width, c.bed.width / c.bed.wall_diameter));
+  // The periodic cell grid needs 3 cells across, each at least the largest
+  // disk's diameter plus the skin.
+  const double cell = std::max({c.bed.diameter_max, c.bed.wall_diameter, c.intruder.surface_diameter}) + c.time.skin;
+  if (c.bed.width < 3 * cell)
+    throw Error(fmt::format("{}: bed.width = {} is less than 3 neighbour cells of {:.4g} (the largest of "
+                            "bed.diameter_max, bed.wall_diameter and intruder.surface_diameter, plus time.skin)",
+                            src, c.bed.width, cell));
   if (c.intruder.x && *c.intruder.x >= c.bed.width)
     throw Error(fmt::format("{}: intruder.x = {} is outside the box [0, bed.width = {})", src, *c.intruder.x,
                             c.bed.width));

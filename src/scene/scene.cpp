@@ -105,8 +105,8 @@ Scene pour(const BedParams& bed, const Placement& place) {
                             "a drag needs the intruder in the bed",
                             where, in.centre.y, sc.expected_surface));
   if (env.xmax - env.xmin > 0.5 * bed.width)
-    throw Error(fmt::format("the intruder is {:.3g} d long but the box is only {} d wide: use a box at least twice "
-                            "the intruder's length",
+    throw Error(fmt::format("the intruder is {:.3g} d long but the box is only bed.width = {} d wide: use a box at "
+                            "least twice the intruder's length",
                             env.xmax - env.xmin, bed.width));
   for (const auto& c : disks.centres) {
     ParticleInit p;

@@ -523,8 +523,10 @@ TEST_F(Cli, AFailedDragNamesTheDragsOwnStep) {
   put("c.toml", tiny({{"bed.grains", "60"}, {"intruder.travel", "2"}, {"output.sample_interval", "0.01"},
                       {"output.stats_bin", "1"}}));
   ASSERT_EQ(cli({"prepare", "c.toml", "-o", "poured.ckpt", "-q"}).code, 0);
-  // An overlap guard no contact can pass stops the drag at its first contact.
-  const auto r = cli({"run", "c.toml", "--bed", "poured.ckpt", "--set", "time.max_overlap=1e-9", "-o", "out", "-q"});
+  // The tightest overlap guard, which an impact at v = 100 overshoots, stops
+  // the drag at one of its first contacts.
+  const auto r = cli({"run", "c.toml", "--bed", "poured.ckpt", "--set", "time.max_overlap=0.01", "--set",
+                      "intruder.velocity=100", "--set", "output.sample_interval=0.0001", "-o", "out", "-q"});
   EXPECT_EQ(r.code, 2) << r;
   EXPECT_THAT(r.output, HasSubstr("at drag step "));
   EXPECT_THAT(r.output, HasSubstr(" into the drag, x = "));
