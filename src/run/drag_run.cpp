@@ -694,10 +694,15 @@ bool target_reached(Drag& d, std::int64_t k) {
   return w && check(*w, L.target_error).stop;
 }
 
+RunProgress run_progress(const Drag& d, const Progress& p) {
+  return {d.done(), d.total_steps, static_cast<double>(d.done()) * d.ts.dt * d.c.intruder.velocity, p.elapsed()};
+}
+
 StopReason drag_loop(Drag& d, const RunOptions& opt, std::string& failure, double& output_seconds) {
   const auto& c = d.c;
   Progress progress("drag", d.total_steps, d.ts.dt, d.grains, opt.quiet ? 0.0 : c.output.progress_every);
   auto last_ckpt = std::chrono::steady_clock::now();
+  double next_callback = 0;
   const std::int64_t first = d.done() + 1;
   try {
     for (std::int64_t k = first; k <= d.total_steps; ++k) {
@@ -735,6 +740,10 @@ StopReason drag_loop(Drag& d, const RunOptions& opt, std::string& failure, doubl
         }
       }
       progress.update(k - first + 1);
+      if (opt.on_progress && k % 64 == 0 && progress.elapsed() >= next_callback) {
+        next_callback = progress.elapsed() + opt.callback_every;
+        opt.on_progress(run_progress(d, progress));
+      }
     }
   } catch (const SimulationError& err) {
     failure = drag_failure(d, err.what());
@@ -861,6 +870,8 @@ nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
   double output_seconds = 0;
   const StopReason outcome = drag_loop(d, opt, failure, output_seconds);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (opt.on_progress)
+    opt.on_progress({d.done(), d.total_steps, static_cast<double>(d.done()) * d.ts.dt * d.c.intruder.velocity, wall});
   d.rec.series->close();
   if (d.dump) d.dump->close();
   auto summary = summarize(d, outcome, failure, wall, d.done() - done_before, output_seconds);

@@ -8,6 +8,7 @@
 //   final.ckpt           the final state (checkpoint.ckpt while running)
 //   dump.lammpstrj       LAMMPS text dump frames, if output.dump_every > 0
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -48,6 +49,12 @@ inline constexpr double kMinContactSteps = 5;
 // checked before a bed is poured or anything is written.
 void check_run_length(const config::Config& c, const TimeStep& ts);
 
+struct RunProgress {
+  std::int64_t step = 0, total_steps = 0;  // drag steps done, and at the maximum travel
+  double travel = 0;                       // d travelled
+  double wall_seconds = 0;                 // since this invocation's drag started
+};
+
 struct RunOptions {
   std::optional<std::filesystem::path> bed;     // overrides bed.file
   std::optional<std::filesystem::path> output;  // overrides run.output
@@ -58,6 +65,12 @@ struct RunOptions {
   bool force = false;  // replace a run already in the output directory
   // For tests: stop (as on SIGINT) or die without a word (as on SIGKILL) after this step.
   std::optional<std::int64_t> stop_at_step, crash_at_step;
+  // Called on the running thread about every callback_every seconds of the
+  // drag, and once at its end: for a caller's progress display, and for a
+  // binding to notice Ctrl-C in its own way and call request_stop() (the
+  // run then writes its checkpoint and throws Interrupted, as on SIGINT).
+  std::function<void(const RunProgress&)> on_progress;
+  double callback_every = 0.2;
 };
 
 // A run stopped by SIGINT/SIGTERM after writing its checkpoint; what() says how to resume.

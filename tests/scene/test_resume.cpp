@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <unistd.h>
 
@@ -13,6 +14,7 @@
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
 #include "run/drag_run.hpp"
+#include "run/stop.hpp"
 
 namespace {
 
@@ -98,6 +100,31 @@ TEST_F(Resume, TheSummarySaysItWasResumedAndTimesEveryPart) {
   const double since = s.at("wall_seconds_since_resume");
   EXPECT_GT(since, 0);
   EXPECT_DOUBLE_EQ(s.at("wall_seconds").get<double>(), before + since);
+}
+
+TEST_F(Resume, AStopAskedForByTheProgressCallbackResumesByteIdentically) {
+  // The path a binding takes on Ctrl-C: its callback calls request_stop().
+  const fs::path dir = kRoot / "callback";
+  run::RunOptions o;
+  o.output = dir;
+  o.quiet = true;
+  o.callback_every = 0;
+  std::vector<run::RunProgress> seen;
+  o.on_progress = [&](const run::RunProgress& p) {
+    seen.push_back(p);
+    if (seen.size() == 3) run::request_stop();
+  };
+  EXPECT_THROW(run::run_drag(tiny(), o), run::Interrupted);
+  run::clear_stop();
+  ASSERT_EQ(seen.size(), 4u);  // three in the loop, one at its end
+  EXPECT_EQ(seen[0].step, 64);
+  EXPECT_EQ(seen[1].step, 128);
+  EXPECT_EQ(seen[2].total_steps, straight_["steps"].get<std::int64_t>());
+  EXPECT_EQ(seen[3].step, 193);  // the stop is seen at the step after the callback
+  EXPECT_GT(seen[3].travel, 0);
+  ASSERT_TRUE(fs::exists(dir / "checkpoint.ckpt"));
+  resume(dir);
+  EXPECT_EQ(io::read_file(dir / "series.csv"), io::read_file(kRoot / "straight" / "series.csv"));
 }
 
 TEST_F(Resume, RefusesADirectoryWithoutACheckpoint) {
