@@ -36,6 +36,34 @@ target_compile_options(dragdem_options INTERFACE
 # `dragdem` is everything together.
 add_subdirectory(src)
 
+# The Python module (python/): pybind11 over the same static libraries, which
+# must then be position-independent code to go into a shared object.
+# It is built for the first of $DRAGDEM_PYTHON, python3 on PATH and Debian's
+# /usr/bin/python3 that imports numpy: a python3 earlier on PATH (pyenv) may
+# lack Debian's python3-numpy and python3-pandas, as docs/analysis.md says of
+# matplotlib.
+if(NOT Python3_EXECUTABLE)
+  find_program(DRAGDEM_PATH_PYTHON NAMES python3)
+  foreach(py IN ITEMS $ENV{DRAGDEM_PYTHON} ${DRAGDEM_PATH_PYTHON} /usr/bin/python3)
+    execute_process(COMMAND ${py} -c "import numpy" RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+    if(rc EQUAL 0)
+      set(Python3_EXECUTABLE ${py} CACHE FILEPATH "The Python interpreter the module is built for")
+      break()
+    endif()
+  endforeach()
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 CONFIG QUIET)
+set(DRAGDEM_PYTHON_DEFAULT OFF)
+if(pybind11_FOUND AND Python3_Development.Module_FOUND)
+  set(DRAGDEM_PYTHON_DEFAULT ON)
+endif()
+option(DRAGDEM_BUILD_PYTHON "Build the Python module dragdem (python/)" ${DRAGDEM_PYTHON_DEFAULT})
+if(DRAGDEM_BUILD_PYTHON)
+  get_target_property(layers dragdem INTERFACE_LINK_LIBRARIES)
+  set_target_properties(${layers} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
+
 add_executable(dragdem_cli apps/dragdem/main.cpp)
 set_target_properties(dragdem_cli PROPERTIES OUTPUT_NAME dragdem)
 target_link_libraries(dragdem_cli PRIVATE dragdem_run dragdem_campaign dragdem_report dragdem_render dragdem_options CLI11::CLI11)
@@ -43,6 +71,9 @@ target_link_libraries(dragdem_cli PRIVATE dragdem_run dragdem_campaign dragdem_r
 if(DRAGDEM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(DRAGDEM_BUILD_PYTHON)
+  add_subdirectory(python)  # after enable_testing(): it registers the pytest suite
 endif()
 if(DRAGDEM_BUILD_BENCH)
   add_subdirectory(bench)

@@ -4,13 +4,16 @@
 #   make test-asan  the test suite under AddressSanitizer + UndefinedBehaviorSanitizer
 #   make check  what CI runs (.ci/run): make test, then make test-asan
 #   make bench  build and run the benchmark of the reference system
+#   make python install missing Debian packages, build the Python module dragdem
+#               (then: PYTHONPATH=build/release/python python3 -c "import dragdem")
 JOBS ?= $(shell nproc)
 SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 # Everything the build, the tests and the tools need, from Debian only.
 DEBS := cmake make g++ pkg-config libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev \
-        zlib1g-dev libsqlite3-dev libcairo2-dev libgtest-dev libbenchmark-dev python3 python3-matplotlib
+        zlib1g-dev libsqlite3-dev libcairo2-dev libgtest-dev libbenchmark-dev python3 python3-matplotlib \
+        python3-dev pybind11-dev python3-numpy python3-pandas python3-pytest
 
-.PHONY: deps build demo test test-asan check bench clean
+.PHONY: deps build demo test test-asan check bench python clean
 
 deps:
 	@missing=$$(for p in $(DEBS); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done); \
@@ -42,6 +45,11 @@ test-asan: deps
 check:
 	$(MAKE) test
 	$(MAKE) test-asan
+
+# The Python module alone (build/release/python/dragdem); `make build` builds it too.
+python: deps
+	cmake --preset release >/dev/null
+	cmake --build --preset release -j $(JOBS) --target dragdem_python
 
 bench: build
 	./build/release/bench/bench_reference
