@@ -19,7 +19,12 @@ a string, checking every key's type and range as `dragdem run` does (a bad one
 raises dragdem.Error with the command line's message). set() applies
 "section.key=value" overrides as `--set` does; to_toml() is the resolved file
 `dragdem config` prints.)")
-      .def(py::init<>(), "The default configuration.")
+      .def(py::init([] {
+             Config c;
+             c.source = "<defaults>";  // messages start with the source, as with a file's name
+             return c;
+           }),
+           "The default configuration.")
       .def_static("load", &config::load_config, py::arg("path"),
                   "Reads and validates a TOML file (relative paths in it stay relative to the working directory).")
       .def_static("parse", &config::parse_config, py::arg("text"), py::arg("source") = "<string>",

@@ -34,7 +34,7 @@ def _with(self, *assignments):
 
 
 def _repr(self):
-    return f"<dragdem.Config from {self.source or 'defaults'}>"
+    return f"<dragdem.Config from {self.source or '<defaults>'}>"
 
 
 Config.to_dict = _to_dict
