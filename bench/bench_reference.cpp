@@ -15,7 +15,10 @@
 #include "core/parallel.hpp"
 #include "fmt/format.h"
 #include "io/checkpoint.hpp"
+#include "config/time_step.hpp"
+#include "run/bed.hpp"
 #include "run/drag_run.hpp"
+#include "run/engine_setup.hpp"
 #include "scene/tile.hpp"
 
 using namespace dragdem;
@@ -55,7 +58,7 @@ int main(int argc, char** argv) {
   // reach about 0.11 r (docs/campaigns.md); the guard does not fire at v = 2.
   c.time.max_overlap = 0.25;
   std::string origin;
-  auto bed = run::obtain_bed(c, {}, origin);
+  auto bed = run::obtain_bed(c, {}, false, origin);
   if (tiles > 1) {
     // Kept beside the bed, so compare-lammps can export the same tiled bed.
     const std::string stem = std::filesystem::path(origin.substr(0, origin.find(' '))).stem().string();
@@ -64,7 +67,7 @@ int main(int argc, char** argv) {
     io::write_checkpoint(path, bed);
     origin = fmt::format("{} ({} copies of the reference bed)", path.string(), tiles);
   }
-  const auto ts = run::choose_time_step(c, c.intruder.velocity + c.time.impact_margin);
+  const auto ts = config::choose_time_step(c, c.intruder.velocity + c.time.impact_margin);
   const std::size_t n_grains = bed.particles.count(Role::Grain);
   fmt::print("reference system: {} grains + {} wall + {} intruder disks, box {} d, S3 at h = {:.1f}, mu = 0.1, v = {:g}, "
              "dt = {:.4g}; bed {}\n",

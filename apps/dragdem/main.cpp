@@ -21,7 +21,10 @@
 #include "campaign/estimate.hpp"
 #include "campaign/sweep.hpp"
 #include "report/report.hpp"
+#include "config/time_step.hpp"
+#include "run/bed.hpp"
 #include "run/drag_run.hpp"
+#include "run/engine_setup.hpp"
 #include "run/export_lammps.hpp"
 #include "run/stop.hpp"
 #include "render/snapshot.hpp"
@@ -264,7 +267,7 @@ int main(int argc, char** argv) {
       if (!exp_bed.empty()) o.bed = exp_bed;
       o.quiet = exp_opts.quiet;
       std::string origin;
-      const auto bed = run::obtain_bed(cfg, o, origin);
+      const auto bed = run::obtain_bed(cfg, o.bed, o.quiet, origin);
       const auto ex = run::export_lammps(cfg, bed, exp_out, exp_steps);
       fmt::print("LAMMPS input written: {} and {} ({} grains, {} wall and {} intruder disks; dt = {:.6g}, {} steps); "
                  "run it with: cd {} && lmp -in {}\n",

@@ -13,6 +13,8 @@
 #include "core/error.hpp"
 #include "fmt/format.h"
 #include "nlohmann/json.hpp"
+#include "config/time_step.hpp"
+#include "run/bed.hpp"
 #include "run/drag_run.hpp"
 #include "scene/scene.hpp"
 #include "toml++/toml.h"
@@ -496,7 +498,7 @@ Campaign parse_campaign(const std::string& text, const fs::path& file) {
                 cp.beds = c.config.bed.cache;
                 cp.own_beds = own;
               }
-              const auto ts = run::choose_time_step(c.config, v + c.config.time.impact_margin);
+              const auto ts = config::choose_time_step(c.config, v + c.config.time.impact_margin);
               c.cost = c.config.intruder.travel / v / ts.dt * c.config.bed.grains;
               // The pour's geometry checks depend on neither mu nor (much) the seed: one per geometry.
               const auto& b = c.config.bed;

@@ -8,6 +8,7 @@
 
 #include "campaign/database.hpp"
 #include "fmt/format.h"
+#include "config/time_step.hpp"
 #include "run/drag_run.hpp"
 
 namespace dragdem::campaign {
@@ -19,7 +20,7 @@ struct CaseCost {
 
 CaseCost case_cost(const Case& c) {
   const auto& in = c.config.intruder;
-  const auto ts = run::choose_time_step(c.config, in.velocity + c.config.time.impact_margin);
+  const auto ts = config::choose_time_step(c.config, in.velocity + c.config.time.impact_margin);
   const double per_d = 1.0 / (in.velocity * ts.dt);
   CaseCost k;
   k.steps_max = in.travel * per_d;
@@ -29,7 +30,7 @@ CaseCost case_cost(const Case& c) {
 
 double bed_steps(const Case& c, const EstimateOptions& opt) {
   // The pour's dt is the contact time at the fall speed; the drag's at v = 1 is close enough.
-  const auto ts = run::choose_time_step(c.config, 2.0 + c.config.time.impact_margin);
+  const auto ts = config::choose_time_step(c.config, 2.0 + c.config.time.impact_margin);
   return opt.settle_time / ts.dt;
 }
 

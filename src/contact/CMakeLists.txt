@@ -1,4 +1,4 @@
-dragdem_layer(contact SOURCES hertz_history.cpp hertz_batch.cpp entry_kernel.cpp DEPS dragdem_core)
+dragdem_layer(contact SOURCES hertz_history.cpp hertz_batch.cpp entry_kernel.cpp contact_time.cpp DEPS dragdem_core)
 # -fno-trapping-math lets the branch-free law be vectorised (selects instead
 # of jumps). It changes no value, only whether FP exception flags may be
 # raised by lanes whose results are discarded; the LAMMPS fixture tests and

@@ -8,7 +8,9 @@
 #include "fmt/format.h"
 #include "io/atomic_file.hpp"
 #include "io/lammps_data.hpp"
-#include "run/drag_run.hpp"
+#include "config/time_step.hpp"
+#include "engine/engine.hpp"
+#include "run/engine_setup.hpp"
 
 namespace dragdem::run {
 namespace fs = std::filesystem;
@@ -36,7 +38,7 @@ LammpsExport export_lammps(const config::Config& c, const io::Checkpoint& bed, c
   if (ps.size() == 0) throw Error("export-lammps: the bed has no particles");
   if (!(W > 0)) throw Error(fmt::format("export-lammps: the bed's box width is {}", W));
   const double v = c.intruder.velocity;
-  const auto ts = choose_time_step(c, v + c.time.impact_margin);
+  const auto ts = config::choose_time_step(c, v + c.time.impact_margin);
   if (steps <= 0) {
     if (!(v > 0))
       throw Error(fmt::format("export-lammps: intruder.velocity = {}: give the number of steps", v));
@@ -63,7 +65,7 @@ LammpsExport export_lammps(const config::Config& c, const io::Checkpoint& bed, c
   io::LammpsData d;
   d.atom_style = "sphere";
   d.atom_types = 3;
-  double ymin = 0, top = 0;
+  double ymin = 0;
   std::string mass_fix;
   std::vector<std::size_t> order(ps.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
@@ -98,16 +100,14 @@ LammpsExport export_lammps(const config::Config& c, const io::Checkpoint& bed, c
     a.vy = ps.vy[i];
     a.wz = ps.omega[i];
     ymin = std::min(ymin, ps.y[i] - ps.radius[i]);
-    top = std::max(top, ps.y[i] + ps.radius[i]);
     d.atoms.push_back(a);
   }
-  const double g = c.time.gravity;
   d.xlo = 0;
   d.xhi = W;
-  d.ylo = std::min(-2.0, ymin - 1.0);  // dragdem's floor guard is y = -2
-  // dragdem's ceiling guard of a drag run (room for grains thrown up by a
-  // fast intruder); with `fm` LAMMPS grows the top further if ever needed.
-  d.yhi = top + 100 + (g > 0 ? 2 * (v + 1) * (v + 1) / g : 1000);
+  // dragdem's floor and ceiling guards of a drag run; with `fm` LAMMPS grows
+  // the top further if ever needed.
+  d.ylo = std::min(engine::EngineParams{}.y_floor, ymin - 1.0);
+  d.yhi = ceiling_for(ps, v, c.time.gravity);
   d.zlo = -0.5;
   d.zhi = 0.5;
   const double depth = bed.meta.value("depth", std::nan(""));
@@ -221,7 +221,7 @@ LammpsExport export_lammps(const config::Config& c, const io::Checkpoint& bed, c
   cmd(std::string("fix integrate grains nve/sphere") + (disc ? " disc" : ""),
       disc ? "velocity Verlet, I = m r^2 / 2 (inertia = disc)" : "velocity Verlet, I = 2/5 m r^2 (inertia = sphere)");
   cmd(fmt::format("fix drive intruder move linear {} 0.0 0.0", num(v)), "x = x0 + V t, v = V (as dragdem)");
-  cmd(fmt::format("fix gravity grains gravity {} vector 0.0 -1.0 0.0", num(g)), "gravity on grains only");
+  cmd(fmt::format("fix gravity grains gravity {} vector 0.0 -1.0 0.0", num(c.time.gravity)), "gravity on grains only");
   cmd("fix intruder_force intruder store/force", "the force on each intruder disk, before freeze");
   cmd("fix freeze frozen freeze", "m_eff = the grain's mass against wall/intruder");
   cmd("fix 2d all enforce2d", "zero the out-of-plane components");

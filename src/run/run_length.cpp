@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/error.hpp"
 #include "fmt/format.h"
 
 namespace dragdem::run {
@@ -50,6 +51,31 @@ CheckResult check(const analysis::SteadyWindow& w, double target_error) {
     c.stop = true;
   }
   return c;
+}
+
+void check_run_length(const config::Config& c, const config::TimeStep& ts) {
+  const auto& in = c.intruder;
+  const double steps = in.travel / in.velocity / ts.dt;
+  const std::string how = fmt::format("intruder.travel = {} at intruder.velocity = {} with dt = {:.4g} ({})", in.travel,
+                                      in.velocity, ts.dt, ts.source);
+  if (!(steps >= 1))
+    throw Error(fmt::format("{}: {} is {:.3g} steps, less than one: nothing would run", c.source, how, steps));
+  if (c.time.dt > 0 && c.time.dt > ts.contact_time / config::kMinContactSteps)
+    throw Error(fmt::format("{}: time.dt = {} is longer than 1/{} of the Hertz contact time t_c = {:.4g} (at impact "
+                            "speed {:.3g}): contacts could not be resolved and the run would blow up; use time.dt <= "
+                            "{:.3g}, or leave it unset for t_c / time.contact_steps",
+                            c.source, c.time.dt, config::kMinContactSteps, ts.contact_time, ts.impact_speed,
+                            ts.contact_time / config::kMinContactSteps));
+  if (steps > config::kMaxSteps)
+    throw Error(fmt::format("{}: {} is {:.3g} steps, more than the {:.0e} a run may take; check time.dt, "
+                            "material.density, material.kn and intruder.travel",
+                            c.source, how, steps, config::kMaxSteps));
+  if (steps / static_cast<double>(ts.steps_per_sample) < analysis::kMinSteadyPoints * c.output.stats_bin)
+    throw Error(fmt::format("{}: output.sample_interval = {} with output.stats_bin = {} gives {:.3g} samples over {}: "
+                            "fewer than the {} a steady state needs; shorten output.sample_interval or lengthen the run",
+                            c.source, c.output.sample_interval, c.output.stats_bin,
+                            std::floor(steps / static_cast<double>(ts.steps_per_sample)), how,
+                            analysis::kMinSteadyPoints * c.output.stats_bin));
 }
 
 }  // namespace dragdem::run

@@ -22,6 +22,7 @@
 
 #include "analysis/steady_window.hpp"
 #include "config/config.hpp"
+#include "config/time_step.hpp"
 #include "nlohmann/json.hpp"
 
 namespace dragdem::run {
@@ -54,5 +55,11 @@ CheckResult check(const analysis::SteadyWindow& w, double target_error);
 
 // Relative standard error, infinity for a zero mean with a non-zero error.
 double relative_error(const analysis::Estimate& e);
+
+// Refuses (dragdem::Error naming the keys) a drag whose step count is below
+// one or above config::kMaxSteps, whose dt cannot resolve a contact, or whose
+// samples are too few for any statistics: checked before a bed is poured or
+// anything is written.
+void check_run_length(const config::Config& c, const config::TimeStep& ts);
 
 }  // namespace dragdem::run

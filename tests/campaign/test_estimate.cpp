@@ -7,6 +7,7 @@
 #include "campaign/campaign.hpp"
 #include "campaign/estimate.hpp"
 #include "fmt/format.h"
+#include "config/time_step.hpp"
 #include "run/drag_run.hpp"
 
 namespace {
@@ -20,7 +21,7 @@ double grain_steps(const campaign::Campaign& cp, bool at_min) {
   double sum = 0;
   for (const auto& c : cp.cases) {
     const auto& in = c.config.intruder;
-    const double dt = run::choose_time_step(c.config, in.velocity + c.config.time.impact_margin).dt;
+    const double dt = config::choose_time_step(c.config, in.velocity + c.config.time.impact_margin).dt;
     const double travel = at_min && in.target_error > 0 ? in.min_travel : in.travel;
     sum += travel / (in.velocity * dt) * c.config.bed.grains;
   }

@@ -19,6 +19,7 @@
 #include <random>
 #include <vector>
 
+#include "contact/contact_time.hpp"
 #include "engine/engine.hpp"
 
 namespace {
@@ -50,16 +51,10 @@ EngineParams params(double gamma_n, double gamma_t, double mu, double dt, double
   return ep;
 }
 
-// Elastic Hertz collision of two bodies with effective mass meff, effective
-// radius reff and normal approach speed v: largest overlap and contact time.
-// From meff v^2 / 2 = 2/5 K xi_max^(5/2) with K = k_n sqrt(R_eff), and
-// t_c = 2.9432 xi_max / v (the Hertz integral, Landau & Lifshitz).
-double hertz_max_overlap(double meff, double reff, double v) {
-  const double K = kKn * std::sqrt(reff);
-  return std::pow(1.25 * meff * v * v / K, 0.4);
-}
+// The contact time of an elastic Hertz collision, only to choose time steps:
+// src's one definition (contact/contact_time.hpp).
 double hertz_contact_time(double meff, double reff, double v) {
-  return 2.9432 * hertz_max_overlap(meff, reff, v) / v;
+  return contact::hertz_contact_time(meff, reff, kKn, v);
 }
 
 struct Disk {

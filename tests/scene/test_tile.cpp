@@ -12,7 +12,10 @@
 #include "config/config.hpp"
 #include "tiny_bed.hpp"
 #include "core/error.hpp"
+#include "config/time_step.hpp"
+#include "run/bed.hpp"
 #include "run/drag_run.hpp"
+#include "run/engine_setup.hpp"
 #include "scene/tile.hpp"
 
 namespace {
@@ -33,7 +36,7 @@ class Tile : public ::testing::Test {
     std::string origin;
     run::RunOptions o;
     o.quiet = true;
-    bed_ = new io::Checkpoint(run::obtain_bed(tiny(), o, origin));
+    bed_ = new io::Checkpoint(run::obtain_bed(tiny(), o.bed, o.quiet, origin));
   }
   static void TearDownTestSuite() {
     delete bed_;
@@ -41,7 +44,7 @@ class Tile : public ::testing::Test {
   }
   static std::unique_ptr<engine::Engine> engine(const io::Checkpoint& ck) {
     const auto c = tiny();
-    const auto ts = run::choose_time_step(c, c.intruder.velocity + c.time.impact_margin);
+    const auto ts = config::choose_time_step(c, c.intruder.velocity + c.time.impact_margin);
     auto e = run::engine_from(ck, run::engine_params(c, ts.dt, ck.box_width));
     e->set_intruder_velocity(c.intruder.velocity, 0.0);
     return e;

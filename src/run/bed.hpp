@@ -1,0 +1,48 @@
+#pragma once
+// The bed a drag runs through: the scene a configuration describes, its
+// preparation (pour and settle), the bed cache keyed by a hash of every key
+// that shapes the bed, a LAMMPS data file imported as a bed, and the checks a
+// bed must pass before a run uses it.
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "body/shapes.hpp"
+#include "config/config.hpp"
+#include "io/checkpoint.hpp"
+#include "scene/scene.hpp"
+
+namespace dragdem::run {
+
+// The intruder's shape a configuration asks for (intruder.shape, resized by
+// intruder.length_x / length_y); Error names those keys when refused.
+body::ShapeSpec shape_of(const config::Config& c);
+// The scene a configuration describes: the bed to pour and where the intruder goes.
+scene::BedParams bed_params(const config::Config& c);
+scene::Placement placement(const config::Config& c);
+
+// The key under which a bed is cached: a hash of every key that shapes the bed.
+std::string bed_key(const config::Config& c);
+
+// Pours and settles a bed for this configuration; returns it as a checkpoint
+// (meta.kind = "bed", with the intruder, the free surface and the achieved depth).
+io::Checkpoint prepare_bed(const config::Config& c, bool quiet);
+// The bed a run uses: `file` (else bed.file), else the cache, else a freshly
+// prepared one (saved to the cache, whose directory is checked first).
+// `origin` says which, for the log and the summary.
+io::Checkpoint obtain_bed(const config::Config& c, const std::optional<std::filesystem::path>& file, bool quiet,
+                          std::string& origin);
+// When the bed's metadata says it did not settle: a warning if
+// bed.allow_unsettled, else the bed is written beside bed_file as
+// <name>.unsettled.ckpt for inspection and SimulationError names it: an
+// unsettled bed is not a bed to drag through.
+void require_settled(const io::Checkpoint& bed, const config::Config& c, const std::filesystem::path& bed_file);
+
+// A LAMMPS data file imported as a bed checkpoint.
+io::Checkpoint import_bed(const std::filesystem::path& data, const scene::TypeRoles& roles, bool quiet);
+
+// The bed's intruder, checked against its particles so that a damaged or
+// foreign checkpoint is refused (Error naming `origin`) instead of misbehaving later.
+scene::Intruder usable_intruder(const io::Checkpoint& bed, const std::string& origin);
+
+}  // namespace dragdem::run
