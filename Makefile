@@ -47,8 +47,9 @@ check:
 	$(MAKE) test-asan
 
 # The Python module alone (build/release/python/dragdem); `make build` builds it too.
+# ON explicitly: a configure run before pybind11 was installed cached it OFF.
 python: deps
-	cmake --preset release >/dev/null
+	cmake --preset release -DDRAGDEM_BUILD_PYTHON=ON >/dev/null
 	cmake --build --preset release -j $(JOBS) --target dragdem_python
 
 bench: build

@@ -1,6 +1,10 @@
 # The Python package `dragdem`, laid out in ${CMAKE_CURRENT_BINARY_DIR} so that
 # PYTHONPATH=<build>/python finds it: dragdem/__init__.py (the pandas layer,
 # copied from here) and dragdem/_core*.so (the bindings).
+if(NOT pybind11_FOUND OR NOT Python3_Development.Module_FOUND)
+  message(FATAL_ERROR "DRAGDEM_BUILD_PYTHON needs pybind11 and the Python headers (Debian: pybind11-dev, python3-dev; "
+                      "`make python` installs them), or -DDRAGDEM_BUILD_PYTHON=OFF")
+endif()
 pybind11_add_module(dragdem_python
   module.cpp bind_config.cpp bind_run.cpp bind_engine.cpp bind_results.cpp)
 set_target_properties(dragdem_python PROPERTIES
