@@ -10,8 +10,7 @@ pybind11_add_module(dragdem_python
 set_target_properties(dragdem_python PROPERTIES
   OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/dragdem)
-target_link_libraries(dragdem_python PRIVATE dragdem_run dragdem_campaign dragdem_report dragdem_options
-  OpenMP::OpenMP_CXX)
+target_link_libraries(dragdem_python PRIVATE dragdem_run dragdem_campaign dragdem_report dragdem_options)
 
 file(GLOB DRAGDEM_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dragdem/*.py)
 foreach(src IN LISTS DRAGDEM_PY_SOURCES)

@@ -3,8 +3,6 @@
 // (structure of arrays, one std::vector per quantity, never reallocated: the
 // disk count is fixed), read-only, indexed by storage slot; the engine
 // re-sorts slots at neighbour builds, and `id` is the stable identity.
-#include <omp.h>
-
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
@@ -14,8 +12,10 @@
 
 #include "bindings.hpp"
 #include "core/error.hpp"
+#include "config/time_step.hpp"
 #include "observe/intruder_probe.hpp"
-#include "run_api.hpp"
+#include "run/bed.hpp"
+#include "run/engine_setup.hpp"
 
 namespace py = pybind11;
 
@@ -30,13 +30,13 @@ struct PyEngine {
   std::int64_t step0 = 0;                       // the engine step the drag started at
 };
 
-void attach(PyEngine& pe, io::Checkpoint ck, double v) {
-  if (pe.c.run.threads > 0) omp_set_num_threads(pe.c.run.threads);
+// origin names the state in messages about its metadata.
+void attach(PyEngine& pe, io::Checkpoint ck, double v, const std::string& origin) {
+  run::set_threads(pe.c.run.threads);
   auto ep = run::engine_params(pe.c, ck.dt, ck.box_width);
-  ep.y_ceiling = api::ceiling_for(ck.particles, v, pe.c.time.gravity);
+  ep.y_ceiling = run::ceiling_for(ck.particles, v, pe.c.time.gravity);
   pe.meta = ck.meta;
-  if (ck.meta.contains("intruder"))
-    pe.probe.emplace(scene::intruder_from_json(ck.meta.at("intruder")), ck.particles.size(), 1);
+  if (ck.meta.contains("intruder")) pe.probe.emplace(run::usable_intruder(ck, origin), ck.particles.size(), 1);
   pe.e = run::engine_from(std::move(ck), ep);
 }
 
@@ -48,9 +48,9 @@ std::unique_ptr<PyEngine> from_config(const config::Config& c, std::optional<std
   pe->c = c;
   if (threads) pe->c.run.threads = *threads;
   std::string origin;
-  auto ck = api::obtain_bed(pe->c, bed, quiet, origin);
-  ck.dt = api::drag_dt(pe->c);
-  attach(*pe, std::move(ck), pe->c.intruder.velocity);
+  auto ck = run::obtain_bed(pe->c, bed, quiet, origin);
+  ck.dt = config::choose_time_step(pe->c, pe->c.intruder.velocity + pe->c.time.impact_margin).dt;
+  attach(*pe, std::move(ck), pe->c.intruder.velocity, origin);
   pe->meta["kind"] = "engine";
   pe->meta["bed_origin"] = origin;
   pe->e->set_intruder_velocity(pe->c.intruder.velocity, 0.0);
@@ -73,7 +73,7 @@ std::unique_ptr<PyEngine> from_checkpoint(const std::filesystem::path& file, std
   // Where the drag began: a run's step0, an engine's own, else here.
   pe->step0 = rs ? rs->at("step0").get<std::int64_t>() : ck.meta.value("engine_step0", ck.step);
   const double v = std::abs(ck.motion.vx) + std::abs(ck.motion.vy);
-  attach(*pe, std::move(ck), v);
+  attach(*pe, std::move(ck), v, file.string());
   pe->meta.erase("run_state");  // it describes the run's recorder, not this engine's future
   return pe;
 }
@@ -160,7 +160,7 @@ py::array_t<std::uint32_t> intruder_contacts(const PyEngine& pe) {
 void save(const PyEngine& pe, const std::filesystem::path& file) {
   auto meta = pe.meta;
   meta["engine_step0"] = pe.step0;
-  io::write_checkpoint(file, api::checkpoint_of(*pe.e, std::move(meta)));
+  io::write_checkpoint(file, run::checkpoint_of(*pe.e, std::move(meta)));
 }
 
 void bind_arrays(py::class_<PyEngine>& cls) {
