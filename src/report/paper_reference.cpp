@@ -6,6 +6,8 @@
 
 #include <limits>
 
+#include "core/error.hpp"
+
 namespace dragdem::report::paper {
 
 namespace {
@@ -142,6 +144,31 @@ const std::vector<Claim>& claims() {
       {"table1_zeta2", "\"As for the regime III, zeta2 ~ 2 is consistent with a v^2 dependence of kinetic drag\"",
        "regime III fits (steady points at v >= 10)", 194}};
   return c;
+}
+
+// Lines 94-98 (drag and yield drag), 203-220 (lift), 225 (depth). The lift
+// ordering at mu = 0 is the paper's with its misprint (F_D,S5) read as F_L.
+const std::vector<Ordering>& orderings() {
+  static const std::vector<Ordering> o{{"drag_high", "S1 ~ S2 ~ S6 > S5 > S3 ~ S7 > S4", 98},
+                                       {"drag_low", "S2 > S1 > S6 ~ S5 ~ S3 ~ S7 ~ S4", 98},
+                                       {"yield_drag", "S2 > S1 > S3 ~ S4 ~ S5 ~ S6 ~ S7", 94},
+                                       {"lift_mid_order", "S2 > S1 > S4 > S7 > S3 > S5 > S6", 203},
+                                       {"lift_mid_group", "{S1,S2,S4} > {S3,S5,S6,S7}", 216},
+                                       {"lift_s2_max", "{S2} > {S1,S3,S4,S5,S6,S7}", 220},
+                                       {"depth_drag_order", "S2 > S1 > S4 ~ S7 ~ S3 ~ S5 ~ S6", 225}};
+  return o;
+}
+
+std::string ordering(const std::string& id) {
+  for (const auto& o : orderings())
+    if (id == o.id) return o.chain;
+  throw Error("internal: no paper ordering '" + id + "'");
+}
+
+std::string printed(const std::string& chain) {
+  std::string out;
+  for (char ch : chain) out += ch == '~' ? std::string("≈") : std::string(1, ch);
+  return out;
 }
 
 const std::vector<Figure>& figures() {

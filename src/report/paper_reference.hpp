@@ -54,6 +54,21 @@ struct Claim {
 };
 const std::vector<Claim>& claims();
 
+// A shape ordering of section 3 in the chain notation the ordering checks
+// read: "a ~ b > c" (a and b about equal, both above c), "{a,b} > {c,d}"
+// (every member of one group above every member of the next, members not
+// compared). `id` is the ordering check (and the Claim) that tests it.
+struct Ordering {
+  const char* id;
+  const char* chain;
+  int line;
+};
+const std::vector<Ordering>& orderings();
+// The chain of `id`; throws for an id without one.
+std::string ordering(const std::string& id);
+// The chain as a statement prints it: "~" written "≈".
+std::string printed(const std::string& chain);
+
 // A figure of the paper and the figures of `dragdem plot` that stand for it
 // (report::figure_specs() names; empty: not drawn by `dragdem plot`).
 struct Figure {
