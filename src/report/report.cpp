@@ -102,18 +102,20 @@ std::string mu_s(double mu) { return num(mu, 3); }
 std::string range_s(const Range& r) { return fmt::format("[{}, {}]", num(r[0]), num(r[1])); }
 
 std::string relation_text(const Relation& r) {
-  if (r.op == 'b') return r.label + (r.text.empty() ? "" : ": " + r.text);
-  if (r.op == '~')
+  if (r.op == RelationOp::test) return r.label + (r.text.empty() ? "" : ": " + r.text);
+  if (r.op == RelationOp::approx)
     return fmt::format("{}: {} vs {} (differ {} %, z = {})", r.label, pm(r.a), pm(r.b), num(100 * r.rel, 3), num(r.z, 3));
   return fmt::format("{}: {} vs {} (z = {}, {})", r.label, pm(r.a), pm(r.b), num(r.z, 3),
-                     r.status == "weak" ? "right sign, not resolved" : (r.status == "against" ? "wrong sign, within errors" : "contradicted"));
+                     r.status == RelationStatus::weak      ? "right sign, not resolved"
+                     : r.status == RelationStatus::against ? "wrong sign, within errors"
+                                                           : "contradicted");
 }
 
-std::string verdict_md(const std::string& v) {
-  if (v == "holds") return "**holds**";
-  if (v == "fails") return "**fails**";
-  if (v == "consistent") return "consistent within errors";
-  return v;
+std::string verdict_md(CheckVerdict v) {
+  if (v == CheckVerdict::holds) return "**holds**";
+  if (v == CheckVerdict::fails) return "**fails**";
+  if (v == CheckVerdict::consistent) return "consistent within errors";
+  return to_string(v);
 }
 
 std::string depth_note(const Campaign& c) {
@@ -122,7 +124,7 @@ std::string depth_note(const Campaign& c) {
 
 // ---------------------------------------------------------------- the report
 
-std::string markdown(const Campaign& c, const Analysis& a) {
+std::string md_header(const Campaign& c) {
   const Settings& s = c.settings;
   std::string md;
   md += fmt::format("# dragdem analysis{}\n\n", c.name.empty() ? "" : ": " + c.name);
@@ -140,212 +142,236 @@ std::string markdown(const Campaign& c, const Analysis& a) {
                     s.given.empty() ? "all defaults" : fmt::format("from the database: {}", fmt::join(s.given, ", ")),
                     range_s(s.regime1), range_s(s.regime2), range_s(s.regime3), range_s(s.nsat), range_s(s.eps),
                     num(s.sigma), num(100 * s.approx_tol, 3), num(100 * s.depth_approx_tol, 3), num(s.sigma));
+  return md;
+}
 
-  // Orderings summary first: the answer to "does the paper hold on our data".
-  {
-    md += "## Summary of the paper's orderings on our data\n\n";
-    std::map<std::string, std::map<std::string, int>> counts;
-    std::vector<std::string> order;
-    std::map<std::string, std::string> stmt;
-    for (const auto& ch : a.checks) {
-      if (!counts.count(ch.id)) order.push_back(ch.id);
-      counts[ch.id][ch.verdict]++;
-      stmt[ch.id] = ch.statement;
-    }
-    std::vector<std::vector<std::string>> rows;
-    for (const auto& id : order) {
-      auto& k = counts[id];
-      rows.push_back({id, stmt[id], std::to_string(k["holds"]), std::to_string(k["consistent"]),
-                      std::to_string(k["fails"]), std::to_string(k["no data"])});
-    }
-    md += rows.empty() ? "No ordering could be checked (no steady data).\n\n"
-                       : md_table({"check", "paper", "holds", "consistent", "fails", "no data"}, rows) + "\n";
-    md += "holds: every relation holds beyond the significance threshold (≈: within the tolerance or the errors); "
-          "consistent: none contradicted beyond it; fails: at least one contradicted. Details below.\n\n";
+// The answer to "does the paper hold on our data", before the details.
+std::string md_summary(const Analysis& a) {
+  std::string md = "## Summary of the paper's orderings on our data\n\n";
+  std::map<std::string, std::map<CheckVerdict, int>> counts;
+  std::vector<std::string> order;
+  std::map<std::string, std::string> stmt;
+  for (const auto& ch : a.checks) {
+    if (!counts.count(ch.id)) order.push_back(ch.id);
+    counts[ch.id][ch.verdict]++;
+    stmt[ch.id] = ch.statement;
   }
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& id : order) {
+    auto& k = counts[id];
+    rows.push_back({id, stmt[id], std::to_string(k[CheckVerdict::holds]), std::to_string(k[CheckVerdict::consistent]),
+                    std::to_string(k[CheckVerdict::fails]), std::to_string(k[CheckVerdict::no_data])});
+  }
+  md += rows.empty() ? "No ordering could be checked (no steady data).\n\n"
+                     : md_table({"check", "paper", "holds", "consistent", "fails", "no data"}, rows) + "\n";
+  md += "holds: every relation holds beyond the significance threshold (≈: within the tolerance or the errors); "
+        "consistent: none contradicted beyond it; fails: at least one contradicted. Details below.\n\n";
+  return md;
+}
 
-  // Table 1.
-  {
-    md += fmt::format("## Table 1: contact and kinetic-drag fits ({})\n\n", depth_note(c));
-    md += "N = N0 exp(eps v) (log-linear); regime II F_K = alpha exp(eps v) v^zeta1 (eps fixed from the contact fit, "
-          "its error propagated); regime III F_K = beta v^zeta2 l_cs/S (log-log); F_K = F_D - F_Y. R^2 is of log N and "
-          "log F_K, the space the fits work in (linear-space R^2 in table1.csv). Errors are one standard error.\n\n";
-    std::vector<std::vector<std::string>> rows;
-    const bool several_depths = std::any_of(a.fits.begin(), a.fits.end(), [&](const FitRow& f) { return f.depth != c.main_depth; });
-    std::map<double, std::vector<const FitRow*>> by_mu;
-    for (const auto& f : a.fits) {
-      by_mu[f.mu].push_back(&f);
-      const auto* p = paper1(f.shape, f.mu);
-      std::vector<std::string> r{f.shape};
-      if (several_depths) r.push_back(num(f.depth));
-      r.push_back(mu_s(f.mu));
-      r.push_back(f.eps_ok ? pm(-f.eps.eps, f.eps.eps_err) : "n/a");
-      r.push_back(f.z1_ok ? pm(f.z1.exponent, f.z1.exponent_err) : "n/a");
-      r.push_back(f.z1_ok ? num(f.z1.r2, 4) : "n/a");
-      r.push_back(f.z2_ok ? pm(f.z2.exponent, f.z2.exponent_err) : "n/a");
-      r.push_back(f.z2_ok ? num(f.z2.r2, 4) : "n/a");
-      r.push_back(f.z1_ok ? pm(f.z1.prefactor, f.z1.prefactor_err) : "n/a");
-      r.push_back(f.z2_ok ? pm(f.beta) : "n/a");
-      r.push_back(p ? num(p->minus_eps, 3) : "");
-      r.push_back(p ? fmt::format("{} ({})", num(p->zeta1, 4), num(p->r2_zeta1, 3)) : "");
-      r.push_back(p ? fmt::format("{} ({})", num(p->zeta2, 4), num(p->r2_zeta2, 3)) : "");
-      std::string note;
-      for (const auto* n : {&f.eps_note, &f.z1_note, &f.z2_note})
-        if (!n->empty()) note += (note.empty() ? "" : "; ") + *n;
-      if (f.excluded) note += (note.empty() ? "" : "; ") + fmt::format("{} point(s) without steady state excluded", f.excluded);
-      r.push_back(note);
-      rows.push_back(r);
-    }
-    // Mean over shapes per mu (the paper's "Mean" rows repeat S7's values; ours are means).
-    for (const auto& [mu, fs_] : by_mu) {
-      std::vector<double> e, z1, z2;
-      for (const auto* f : fs_) {
-        if (f->depth != c.main_depth) continue;
-        if (f->eps_ok) e.push_back(-f->eps.eps);
-        if (f->z1_ok) z1.push_back(f->z1.exponent);
-        if (f->z2_ok) z2.push_back(f->z2.exponent);
-      }
-      auto mean_s = [](const std::vector<double>& x) {
-        if (x.empty()) return std::string("n/a");
-        const auto m = analysis::weighted_mean(x);
-        return pm(m.mean, m.err);
-      };
-      if (e.empty() && z1.empty() && z2.empty()) continue;
-      std::vector<std::string> r{"Mean"};
-      if (several_depths) r.push_back(num(c.main_depth));
-      r.insert(r.end(), {mu_s(mu), mean_s(e), mean_s(z1), "", mean_s(z2), "", "", "", "", "", "",
-                         fmt::format("mean ± standard error over {} shapes", std::max({e.size(), z1.size(), z2.size()}))});
-      rows.push_back(r);
-    }
+std::vector<std::string> table1_row(const FitRow& f, bool several_depths) {
+  const auto* p = paper1(f.shape, f.mu);
+  std::vector<std::string> r{f.shape};
+  if (several_depths) r.push_back(num(f.depth));
+  r.push_back(mu_s(f.mu));
+  r.push_back(f.eps_ok ? pm(-f.eps.eps, f.eps.eps_err) : "n/a");
+  r.push_back(f.z1_ok ? pm(f.z1.exponent, f.z1.exponent_err) : "n/a");
+  r.push_back(f.z1_ok ? num(f.z1.r2, 4) : "n/a");
+  r.push_back(f.z2_ok ? pm(f.z2.exponent, f.z2.exponent_err) : "n/a");
+  r.push_back(f.z2_ok ? num(f.z2.r2, 4) : "n/a");
+  r.push_back(f.z1_ok ? pm(f.z1.prefactor, f.z1.prefactor_err) : "n/a");
+  r.push_back(f.z2_ok ? pm(f.beta) : "n/a");
+  r.push_back(p ? num(p->minus_eps, 3) : "");
+  r.push_back(p ? fmt::format("{} ({})", num(p->zeta1, 4), num(p->r2_zeta1, 3)) : "");
+  r.push_back(p ? fmt::format("{} ({})", num(p->zeta2, 4), num(p->r2_zeta2, 3)) : "");
+  std::string note;
+  for (const auto* n : {&f.eps_note, &f.z1_note, &f.z2_note})
+    if (!n->empty()) note += (note.empty() ? "" : "; ") + *n;
+  if (f.excluded) note += (note.empty() ? "" : "; ") + fmt::format("{} point(s) without steady state excluded", f.excluded);
+  r.push_back(note);
+  return r;
+}
+
+// The paper's "Mean" rows repeat S7's values; ours are means over the shapes
+// at the main depth. Empty when no fit of this mu succeeded.
+std::vector<std::string> table1_mean_row(double mu, const std::vector<const FitRow*>& fits, const Campaign& c,
+                                         bool several_depths) {
+  std::vector<double> e, z1, z2;
+  for (const auto* f : fits) {
+    if (f->depth != c.main_depth) continue;
+    if (f->eps_ok) e.push_back(-f->eps.eps);
+    if (f->z1_ok) z1.push_back(f->z1.exponent);
+    if (f->z2_ok) z2.push_back(f->z2.exponent);
+  }
+  auto mean_s = [](const std::vector<double>& x) {
+    if (x.empty()) return std::string("n/a");
+    const auto m = analysis::weighted_mean(x);
+    return pm(m.mean, m.err);
+  };
+  if (e.empty() && z1.empty() && z2.empty()) return {};
+  std::vector<std::string> r{"Mean"};
+  if (several_depths) r.push_back(num(c.main_depth));
+  r.insert(r.end(), {mu_s(mu), mean_s(e), mean_s(z1), "", mean_s(z2), "", "", "", "", "", "",
+                     fmt::format("mean ± standard error over {} shapes", std::max({e.size(), z1.size(), z2.size()}))});
+  return r;
+}
+
+std::string md_table1(const Campaign& c, const Analysis& a) {
+  std::string md = fmt::format("## Table 1: contact and kinetic-drag fits ({})\n\n", depth_note(c));
+  md += "N = N0 exp(eps v) (log-linear); regime II F_K = alpha exp(eps v) v^zeta1 (eps fixed from the contact fit, "
+        "its error propagated); regime III F_K = beta v^zeta2 l_cs/S (log-log); F_K = F_D - F_Y. R^2 is of log N and "
+        "log F_K, the space the fits work in (linear-space R^2 in table1.csv). Errors are one standard error.\n\n";
+  std::vector<std::vector<std::string>> rows;
+  const bool several_depths = std::any_of(a.fits.begin(), a.fits.end(), [&](const FitRow& f) { return f.depth != c.main_depth; });
+  std::map<double, std::vector<const FitRow*>> by_mu;
+  for (const auto& f : a.fits) {
+    by_mu[f.mu].push_back(&f);
+    rows.push_back(table1_row(f, several_depths));
+  }
+  for (const auto& [mu, fs_] : by_mu) {
+    auto r = table1_mean_row(mu, fs_, c, several_depths);
+    if (!r.empty()) rows.push_back(std::move(r));
+  }
+  std::vector<std::string> head{"Shape"};
+  if (several_depths) head.push_back("h");
+  head.insert(head.end(), {"mu", "-eps", "zeta1", "R^2 zeta1", "zeta2", "R^2 zeta2", "alpha", "beta", "paper -eps",
+                           "paper zeta1 (R^2)", "paper zeta2 (R^2)", "note"});
+  md += md_table(head, rows) + "\n";
+  md += "The paper's 'Mean' rows print S7's values again; the Mean rows here are means over our shapes.\n\n";
+  return md;
+}
+
+std::string md_table2(const Campaign& c, const Analysis& a) {
+  std::string md = fmt::format("## Table 2: phi = N_inf / N_0 against l_cs / S ({})\n\n", depth_note(c));
+  md += fmt::format("N_0 from the contact fit (N at v = 0, the yield limit), N_inf the mean N over v in {}. "
+                    "N_inf / N(v_min) uses the contacts at the lowest velocity instead. l_cs / S from our shapes "
+                    "(body::default_shape): S2 is 20 x 10 (the text), so 10/60 = 0.167 where the paper prints 0.20 "
+                    "(15 x 10); S5 is 6.7 x 10 (not printed; 0.37 in the paper implies it).\n\n",
+                    range_s(c.settings.nsat));
+  std::vector<std::vector<std::string>> rows;
+  std::map<std::string, std::vector<double>> phi_by_shape;
+  std::map<std::string, double> lcs;
+  for (const auto& f : a.fits) {
+    if (f.depth != c.main_depth) continue;
+    const auto* p = paper2(f.shape);
+    rows.push_back({f.shape, mu_s(f.mu), f.eps_ok ? pm(f.eps.n0, f.eps.n0_err) : "n/a", pm(f.N_inf), pm(f.phi),
+                    pm(f.phi_vmin), num(f.lcs_over_S, 3), p ? num(p->phi_sim, 2) : "", p ? num(p->lcs_over_S, 2) : ""});
+    if (f.phi.ok()) phi_by_shape[f.shape].push_back(f.phi.mean);
+    lcs[f.shape] = f.lcs_over_S;
+  }
+  md += md_table({"Shape", "mu", "N_0", "N_inf", "phi = N_inf/N_0", "N_inf/N(v_min)", "l_cs/S (ours)", "paper phi",
+                  "paper l_cs/S"},
+                 rows) +
+        "\n";
+  std::vector<std::vector<std::string>> r2;
+  for (const auto& [shape, v] : phi_by_shape) {
+    const auto m = analysis::weighted_mean(v);
+    const auto* p = paper2(shape);
+    r2.push_back({shape, pm(m.mean, m.err), std::to_string(v.size()), num(lcs[shape], 3), p ? num(p->phi_sim, 2) : "",
+                  p ? num(p->lcs_over_S, 2) : ""});
+  }
+  if (!r2.empty())
+    md += "Per shape, averaged over mu (as the paper's table):\n\n" +
+          md_table({"Shape", "phi (mean over mu)", "mu values", "l_cs/S (ours)", "paper phi", "paper l_cs/S"}, r2) + "\n";
+  return md;
+}
+
+std::string md_yield(const Campaign& c, const Analysis& a) {
+  std::string md = fmt::format("## Yield drag and the constant-drag regime ({})\n\n", depth_note(c));
+  md += fmt::format("F_Y = F_D at the lowest velocity with a steady state; the constant-drag regime extends while "
+                    "|F_D - F_Y| <= max({} F_Y, {} sigma).\n\n",
+                    num(c.settings.const_drag_tol), num(c.settings.sigma));
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& f : a.fits) {
+    if (f.depth != c.main_depth) continue;
+    rows.push_back({f.shape, mu_s(f.mu), num(f.v_min), pm(f.F_Y), num(f.v_const),
+                    std::isfinite(f.v_break) ? num(f.v_break) : "(constant to the end)"});
+  }
+  md += md_table({"Shape", "mu", "v_min", "F_Y", "constant up to v", "first v above"}, rows) + "\n";
+  return md;
+}
+
+// F_L versus h, one table per (mu, v), unsteady points marked.
+std::string md_depth_lift(const Campaign& c) {
+  std::string md;
+  std::map<std::pair<double, double>, std::map<std::string, std::map<double, const Point*>>> t;
+  std::map<std::pair<double, double>, std::set<double>> hs;
+  for (const auto& p : c.depth) {
+    t[{p.mu, p.velocity}][p.shape][p.depth] = &p;
+    hs[{p.mu, p.velocity}].insert(p.depth);
+  }
+  for (const auto& [key, shapes] : t) {
+    md += fmt::format("F_L versus h at mu = {}, v = {}:\n\n", mu_s(key.first), num(key.second));
     std::vector<std::string> head{"Shape"};
-    if (several_depths) head.push_back("h");
-    head.insert(head.end(), {"mu", "-eps", "zeta1", "R^2 zeta1", "zeta2", "R^2 zeta2", "alpha", "beta", "paper -eps",
-                             "paper zeta1 (R^2)", "paper zeta2 (R^2)", "note"});
-    md += md_table(head, rows) + "\n";
-    md += "The paper's 'Mean' rows print S7's values again; the Mean rows here are means over our shapes.\n\n";
-  }
-
-  // Table 2.
-  {
-    md += fmt::format("## Table 2: phi = N_inf / N_0 against l_cs / S ({})\n\n", depth_note(c));
-    md += fmt::format("N_0 from the contact fit (N at v = 0, the yield limit), N_inf the mean N over v in {}. "
-                      "N_inf / N(v_min) uses the contacts at the lowest velocity instead. l_cs / S from our shapes "
-                      "(body::default_shape): S2 is 20 x 10 (the text), so 10/60 = 0.167 where the paper prints 0.20 "
-                      "(15 x 10); S5 is 6.7 x 10 (not printed; 0.37 in the paper implies it).\n\n",
-                      range_s(s.nsat));
-    std::vector<std::vector<std::string>> rows;
-    std::map<std::string, std::vector<double>> phi_by_shape;
-    std::map<std::string, double> lcs;
-    for (const auto& f : a.fits) {
-      if (f.depth != c.main_depth) continue;
-      const auto* p = paper2(f.shape);
-      rows.push_back({f.shape, mu_s(f.mu), f.eps_ok ? pm(f.eps.n0, f.eps.n0_err) : "n/a", pm(f.N_inf), pm(f.phi),
-                      pm(f.phi_vmin), num(f.lcs_over_S, 3), p ? num(p->phi_sim, 2) : "", p ? num(p->lcs_over_S, 2) : ""});
-      if (f.phi.ok()) phi_by_shape[f.shape].push_back(f.phi.mean);
-      lcs[f.shape] = f.lcs_over_S;
-    }
-    md += md_table({"Shape", "mu", "N_0", "N_inf", "phi = N_inf/N_0", "N_inf/N(v_min)", "l_cs/S (ours)", "paper phi",
-                    "paper l_cs/S"},
-                   rows) +
-          "\n";
-    std::vector<std::vector<std::string>> r2;
-    for (const auto& [shape, v] : phi_by_shape) {
-      const auto m = analysis::weighted_mean(v);
-      const auto* p = paper2(shape);
-      r2.push_back({shape, pm(m.mean, m.err), std::to_string(v.size()), num(lcs[shape], 3), p ? num(p->phi_sim, 2) : "",
-                    p ? num(p->lcs_over_S, 2) : ""});
-    }
-    if (!r2.empty())
-      md += "Per shape, averaged over mu (as the paper's table):\n\n" +
-            md_table({"Shape", "phi (mean over mu)", "mu values", "l_cs/S (ours)", "paper phi", "paper l_cs/S"}, r2) + "\n";
-  }
-
-  // Yield drag.
-  {
-    md += fmt::format("## Yield drag and the constant-drag regime ({})\n\n", depth_note(c));
-    md += fmt::format("F_Y = F_D at the lowest velocity with a steady state; the constant-drag regime extends while "
-                      "|F_D - F_Y| <= max({} F_Y, {} sigma).\n\n",
-                      num(s.const_drag_tol), num(s.sigma));
-    std::vector<std::vector<std::string>> rows;
-    for (const auto& f : a.fits) {
-      if (f.depth != c.main_depth) continue;
-      rows.push_back({f.shape, mu_s(f.mu), num(f.v_min), pm(f.F_Y), num(f.v_const),
-                      std::isfinite(f.v_break) ? num(f.v_break) : "(constant to the end)"});
-    }
-    md += md_table({"Shape", "mu", "v_min", "F_Y", "constant up to v", "first v above"}, rows) + "\n";
-  }
-
-  // Depth.
-  {
-    md += "## Depth: F_D = a + b h and F_L versus h\n\n";
-    if (a.depth.empty()) {
-      md += "No depth series in this campaign.\n\n";
-    } else {
-      md += "Weighted least squares (1/err^2) on the achieved depth h; R^2 of F_D in linear space.\n\n";
-      std::vector<std::vector<std::string>> rows;
-      for (const auto& r : a.depth)
-        rows.push_back({r.shape, mu_s(r.mu), num(r.velocity), std::to_string(r.points),
-                        r.drag_ok ? pm(r.drag.intercept, r.drag.intercept_err) : "n/a",
-                        r.drag_ok ? pm(r.drag.slope, r.drag.slope_err) : "n/a", r.drag_ok ? num(r.drag.r2, 4) : "n/a",
-                        r.lift_ok ? pm(r.lift.slope, r.lift.slope_err) : "n/a",
-                        r.note + (r.excluded ? fmt::format("{} point(s) without steady state excluded", r.excluded) : "")});
-      md += md_table({"Shape", "mu", "v", "points", "a", "b", "R^2", "dF_L/dh", "note"}, rows) + "\n";
-      // F_L versus h, one table per (mu, v).
-      std::map<std::pair<double, double>, std::map<std::string, std::map<double, const Point*>>> t;
-      std::map<std::pair<double, double>, std::set<double>> hs;
-      for (const auto& p : c.depth) {
-        t[{p.mu, p.velocity}][p.shape][p.depth] = &p;
-        hs[{p.mu, p.velocity}].insert(p.depth);
+    for (double h : hs[key]) head.push_back(fmt::format("h = {}", num(h)));
+    std::vector<std::vector<std::string>> rr;
+    for (const auto& [shape, byh] : shapes) {
+      std::vector<std::string> r{shape};
+      for (double h : hs[key]) {
+        auto it = byh.find(h);
+        r.push_back(it == byh.end() ? "" : pm(it->second->F_L) + (it->second->steady ? "" : " (not steady)"));
       }
-      for (const auto& [key, shapes] : t) {
-        md += fmt::format("F_L versus h at mu = {}, v = {}:\n\n", mu_s(key.first), num(key.second));
-        std::vector<std::string> head{"Shape"};
-        for (double h : hs[key]) head.push_back(fmt::format("h = {}", num(h)));
-        std::vector<std::vector<std::string>> rr;
-        for (const auto& [shape, byh] : shapes) {
-          std::vector<std::string> r{shape};
-          for (double h : hs[key]) {
-            auto it = byh.find(h);
-            r.push_back(it == byh.end() ? "" : pm(it->second->F_L) + (it->second->steady ? "" : " (not steady)"));
-          }
-          rr.push_back(r);
-        }
-        md += md_table(head, rr) + "\n";
-      }
+      rr.push_back(r);
     }
+    md += md_table(head, rr) + "\n";
   }
+  return md;
+}
 
-  // Orderings in detail.
-  {
-    md += "## The paper's orderings, checked\n\n";
-    md += "Each relation A > B is judged by z = (A - B) / sqrt(err_A^2 + err_B^2): holds when z > sigma, right sign "
-          "but not resolved when 0 < z <= sigma, wrong sign within errors when -sigma <= z <= 0, contradicted when "
-          "z < -sigma. A ≈ B holds when the two differ by at most the tolerance (relative to the larger) or by at most "
-          "sigma standard errors. Listed per condition: the values in the statement's order and every relation that "
-          "does not hold.\n\n";
-    std::string last;
-    std::vector<std::vector<std::string>> rows;
-    auto flush = [&]() {
-      if (!rows.empty()) md += md_table({"condition", "verdict", "values", "relations not holding", "note"}, rows) + "\n";
-      rows.clear();
-    };
-    for (const auto& ch : a.checks) {
-      if (ch.id != last) {
-        flush();
-        md += fmt::format("### {}: {}\n\n", ch.id, ch.statement);
-        last = ch.id;
-      }
-      std::vector<std::string> bad;
-      for (const auto& r : ch.relations)
-        if (r.status != "yes") bad.push_back(relation_text(r));
-      const std::size_t shown = 8;
-      std::string bad_s = fmt::format("{}", fmt::join(bad.begin(), bad.begin() + static_cast<long>(std::min(shown, bad.size())), "; "));
-      if (bad.size() > shown) bad_s += fmt::format("; and {} more (orderings.csv)", bad.size() - shown);
-      rows.push_back({ch.condition, verdict_md(ch.verdict), ch.values, bad_s, ch.note});
+std::string md_depth(const Campaign& c, const Analysis& a) {
+  std::string md = "## Depth: F_D = a + b h and F_L versus h\n\n";
+  if (a.depth.empty()) return md + "No depth series in this campaign.\n\n";
+  md += "Weighted least squares (1/err^2) on the achieved depth h; R^2 of F_D in linear space.\n\n";
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& r : a.depth)
+    rows.push_back({r.shape, mu_s(r.mu), num(r.velocity), std::to_string(r.points),
+                    r.drag_ok ? pm(r.drag.intercept, r.drag.intercept_err) : "n/a",
+                    r.drag_ok ? pm(r.drag.slope, r.drag.slope_err) : "n/a", r.drag_ok ? num(r.drag.r2, 4) : "n/a",
+                    r.lift_ok ? pm(r.lift.slope, r.lift.slope_err) : "n/a",
+                    r.note + (r.excluded ? fmt::format("{} point(s) without steady state excluded", r.excluded) : "")});
+  md += md_table({"Shape", "mu", "v", "points", "a", "b", "R^2", "dF_L/dh", "note"}, rows) + "\n";
+  return md + md_depth_lift(c);
+}
+
+// The relations of a check that do not hold, the first few in words (the
+// rest are in orderings.csv, so a table cell stays readable).
+std::string not_holding(const Check& ch) {
+  std::vector<std::string> bad;
+  for (const auto& r : ch.relations)
+    if (r.status != RelationStatus::yes) bad.push_back(relation_text(r));
+  const std::size_t shown = 8;
+  std::string bad_s = fmt::format("{}", fmt::join(bad.begin(), bad.begin() + static_cast<long>(std::min(shown, bad.size())), "; "));
+  if (bad.size() > shown) bad_s += fmt::format("; and {} more (orderings.csv)", bad.size() - shown);
+  return bad_s;
+}
+
+std::string md_orderings(const Analysis& a) {
+  std::string md = "## The paper's orderings, checked\n\n";
+  md += "Each relation A > B is judged by z = (A - B) / sqrt(err_A^2 + err_B^2): holds when z > sigma, right sign "
+        "but not resolved when 0 < z <= sigma, wrong sign within errors when -sigma <= z <= 0, contradicted when "
+        "z < -sigma. A ≈ B holds when the two differ by at most the tolerance (relative to the larger) or by at most "
+        "sigma standard errors. Listed per condition: the values in the statement's order and every relation that "
+        "does not hold.\n\n";
+  std::string last;
+  std::vector<std::vector<std::string>> rows;
+  auto flush = [&]() {
+    if (!rows.empty()) md += md_table({"condition", "verdict", "values", "relations not holding", "note"}, rows) + "\n";
+    rows.clear();
+  };
+  for (const auto& ch : a.checks) {
+    if (ch.id != last) {
+      flush();
+      md += fmt::format("### {}: {}\n\n", ch.id, ch.statement);
+      last = ch.id;
     }
-    flush();
+    rows.push_back({ch.condition, verdict_md(ch.verdict), ch.values, not_holding(ch), ch.note});
   }
+  flush();
+  return md;
+}
 
+std::string md_excluded_and_notes(const Campaign& c, const Analysis& a) {
+  std::string md;
   if (!c.excluded.empty()) {
     md += "## Cases left out\n\n";
     std::vector<std::vector<std::string>> rows;
@@ -361,8 +387,13 @@ std::string markdown(const Campaign& c, const Analysis& a) {
     for (const auto& w : warn) md += "- " + w + "\n";
     md += "\n";
   }
-  md += "Methods: docs/analysis.md. Replicas: mean of the replica means, error max(sqrt(sum err_i^2)/n, sd/sqrt(n)).\n";
   return md;
+}
+
+std::string markdown(const Campaign& c, const Analysis& a) {
+  return md_header(c) + md_summary(a) + md_table1(c, a) + md_table2(c, a) + md_yield(c, a) + md_depth(c, a) +
+         md_orderings(a) + md_excluded_and_notes(c, a) +
+         "Methods: docs/analysis.md. Replicas: mean of the replica means, error max(sqrt(sum err_i^2)/n, sd/sqrt(n)).\n";
 }
 
 // ---------------------------------------------------------------- CSV tables
@@ -444,9 +475,9 @@ std::string orderings_csv(const Analysis& a) {
          "rel_diff", "status", "text"});
   for (const auto& ch : a.checks)
     for (const auto& r : ch.relations)
-      t.row({ch.id, ch.condition, cnum(ch.mu), cnum(ch.velocity), cnum(ch.depth), ch.verdict, r.label,
-             std::string(1, r.op), cnum(r.a.mean), cnum(r.a.err), cnum(r.b.mean), cnum(r.b.err), cnum(r.z), cnum(r.rel),
-             r.status, r.text});
+      t.row({ch.id, ch.condition, cnum(ch.mu), cnum(ch.velocity), cnum(ch.depth), to_string(ch.verdict), r.label,
+             std::string(1, static_cast<char>(r.op)), cnum(r.a.mean), cnum(r.a.err), cnum(r.b.mean), cnum(r.b.err),
+             cnum(r.z), cnum(r.rel), to_string(r.status), r.text});
   return t.str();
 }
 
@@ -454,11 +485,12 @@ std::string orderings_summary_csv(const Analysis& a) {
   Csv t({"id", "condition", "mu", "velocity", "depth", "verdict", "relations", "yes", "weak", "against", "no",
          "statement", "values", "note"});
   for (const auto& ch : a.checks) {
-    std::map<std::string, int> k;
+    std::map<RelationStatus, int> k;
     for (const auto& r : ch.relations) k[r.status]++;
-    t.row({ch.id, ch.condition, cnum(ch.mu), cnum(ch.velocity), cnum(ch.depth), ch.verdict,
-           std::to_string(ch.relations.size()), std::to_string(k["yes"]), std::to_string(k["weak"]),
-           std::to_string(k["against"]), std::to_string(k["no"]), ch.statement, ch.values, ch.note});
+    t.row({ch.id, ch.condition, cnum(ch.mu), cnum(ch.velocity), cnum(ch.depth), to_string(ch.verdict),
+           std::to_string(ch.relations.size()), std::to_string(k[RelationStatus::yes]),
+           std::to_string(k[RelationStatus::weak]), std::to_string(k[RelationStatus::against]),
+           std::to_string(k[RelationStatus::no]), ch.statement, ch.values, ch.note});
   }
   return t.str();
 }

@@ -480,17 +480,18 @@ struct Verdict {
 };
 
 Verdict verdict_of(const std::vector<const Check*>& cs) {
-  std::map<std::string, int> k;
+  std::map<CheckVerdict, int> k;
   for (const auto* c : cs) k[c->verdict]++;
-  const int tested = static_cast<int>(cs.size()) - k["no data"];
-  const std::string counts = fmt::format("{} of {} conditions hold, {} consistent, {} fail{}", k["holds"], tested,
-                                         k["consistent"], k["fails"],
-                                         k["no data"] ? fmt::format(", {} without data", k["no data"]) : "");
+  const int no_data = k[CheckVerdict::no_data], tested = static_cast<int>(cs.size()) - no_data;
+  const std::string counts =
+      fmt::format("{} of {} conditions hold, {} consistent, {} fail{}", k[CheckVerdict::holds], tested,
+                  k[CheckVerdict::consistent], k[CheckVerdict::fails],
+                  no_data ? fmt::format(", {} without data", no_data) : "");
   if (tested == 0)
     return {"not testable at this scale",
             cs.empty() ? "no condition of this campaign" : fmt::format("no data in any of {} conditions", cs.size())};
-  if (k["fails"]) return {"does not hold", counts};
-  if (k["holds"] == tested) return {"holds", counts};
+  if (k[CheckVerdict::fails]) return {"does not hold", counts};
+  if (k[CheckVerdict::holds] == tested) return {"holds", counts};
   return {"consistent within errors, not resolved", counts};
 }
 
@@ -533,8 +534,10 @@ std::string condition_rows(const std::vector<const Check*>& cs) {
   for (std::size_t i = 0; i < cs.size() && i < shown_max; ++i) {
     std::vector<std::string> bad;
     for (const auto& r : cs[i]->relations)
-      if (r.status != "yes" && bad.size() < 3) bad.push_back(fmt::format("{} ({}, z = {})", r.label, r.status, num(r.z, 3)));
-    rows.push_back({cs[i]->condition, cs[i]->verdict, cs[i]->values, fmt::format("{}", fmt::join(bad, "; ")), cs[i]->note});
+      if (r.status != RelationStatus::yes && bad.size() < 3)
+        bad.push_back(fmt::format("{} ({}, z = {})", r.label, to_string(r.status), num(r.z, 3)));
+    rows.push_back({cs[i]->condition, to_string(cs[i]->verdict), cs[i]->values, fmt::format("{}", fmt::join(bad, "; ")),
+                    cs[i]->note});
   }
   std::string md = markdown_table({"condition", "verdict", "what we measured", "relations not holding (first 3)", "note"}, rows);
   if (cs.size() > shown_max) md += fmt::format("\nand {} more conditions (tables/orderings_summary.csv)\n", cs.size() - shown_max);

@@ -56,16 +56,28 @@ struct DepthRow {
   analysis::LineFit drag, lift;
 };
 
+// What a relation states; the value is the character of orderings.csv's op column.
+enum class RelationOp : char { greater = '>', approx = '~', test = 'b' };
+
+// How a relation came out: weak is the right sign within sigma, against the
+// wrong sign within sigma, no contradicted beyond sigma.
+enum class RelationStatus { yes, weak, against, no };
+std::string to_string(RelationStatus s);  // "yes", "weak", "against", "no"
+
+// A check's verdict: holds (every relation yes), consistent (none
+// contradicted beyond sigma), fails, or no data (no relation to judge).
+enum class CheckVerdict { holds, consistent, fails, no_data };
+std::string to_string(CheckVerdict v);  // "holds", "consistent", "fails", "no data"
+
 // One relation inside an ordering check.
 struct Relation {
-  std::string label;   // "S1 > S5", "v=12: S7 > S6", "peak at v = 12 in [10, 14]"
-  char op = '>';       // '>' greater, '~' approximately equal, 'b' yes/no test
-  Value a, b;          // the two sides ('>' and '~')
-  double z = kNaN;     // (a - b) / sqrt(ea^2 + eb^2)
-  double rel = kNaN;   // |a - b| / max(|a|, |b|) ('~')
-  std::string status;  // "yes", "weak" (right sign, |z| <= sigma), "against" (wrong sign,
-                       // |z| <= sigma), "no" (contradicted beyond sigma)
-  std::string text;    // extra words ('b' tests)
+  std::string label;  // "S1 > S5", "v=12: S7 > S6", "peak at v = 12 in [10, 14]"
+  RelationOp op = RelationOp::greater;
+  Value a, b;         // the two sides (greater and approx)
+  double z = kNaN;    // (a - b) / sqrt(ea^2 + eb^2)
+  double rel = kNaN;  // |a - b| / max(|a|, |b|) (approx)
+  RelationStatus status = RelationStatus::no;
+  std::string text;   // extra words (tests)
 };
 
 struct Check {
@@ -75,7 +87,7 @@ struct Check {
   double mu = kNaN, velocity = kNaN, depth = kNaN;
   std::string values;     // the numbers compared, in the statement's order
   std::vector<Relation> relations;
-  std::string verdict;    // "holds", "consistent" (within sigma), "fails", "no data"
+  CheckVerdict verdict = CheckVerdict::no_data;
   std::string note;
 };
 
