@@ -168,8 +168,27 @@ class Lock {
 
 struct Row {
   std::int64_t id = 0;
-  std::string status, spec;
+  std::string status, spec;  // status as the database writes it (messages quote it)
 };
+
+// A case's state; the database holds it as text (its CHECK names the four).
+enum class CaseStatus { Pending, Running, Done, Failed };
+
+const char* to_string(CaseStatus s) {
+  switch (s) {
+    case CaseStatus::Pending: return "pending";
+    case CaseStatus::Running: return "running";
+    case CaseStatus::Done: return "done";
+    case CaseStatus::Failed: return "failed";
+  }
+  return "?";
+}
+
+CaseStatus case_status(const std::string& text) {
+  for (auto s : {CaseStatus::Pending, CaseStatus::Running, CaseStatus::Done, CaseStatus::Failed})
+    if (text == to_string(s)) return s;
+  throw Error(fmt::format("internal: case status '{}' in the database", text));
+}
 
 class Sweep {
  public:
@@ -206,6 +225,12 @@ class Sweep {
   void event(std::optional<std::int64_t> case_id, const std::string& ev, const std::string& detail);
   void begin_stop(int sig, const std::string& why);
   void progress(bool force);
+  void announce();
+  bool reap();
+  void handle_signals();
+  void launch_ready(std::size_t& next);
+  int finish();
+  int count(CaseStatus s) const { return static_cast<int>(std::count(status_.begin(), status_.end(), s)); }
   std::string where(std::size_t i) const { return case_label(cp_.cases[i]); }
   fs::path case_dir(std::size_t i) const { return cp_.output / cp_.cases[i].dir; }
   fs::path partial_dir(std::size_t i) const { return case_dir(i).string() + ".partial"; }
@@ -228,7 +253,7 @@ class Sweep {
   std::unique_ptr<Lock> lock_;
   std::map<std::string, Row> rows_;  // by dir, from the database at start
   std::vector<std::int64_t> ids_;    // database id of each case
-  std::vector<std::string> status_;  // of each case
+  std::vector<CaseStatus> status_;   // of each case
   std::vector<Bed> beds_;
   std::vector<int> bed_of_;          // bed index of each case (-1: none to prepare)
   std::vector<std::size_t> queue_;   // pending cases, most expensive first
@@ -317,7 +342,7 @@ void Sweep::open_database() {
   for (std::size_t i = 0; i < cp_.cases.size(); ++i) {
     const auto& r = rows_.at(cp_.cases[i].dir);
     ids_[i] = r.id;
-    status_[i] = r.status;
+    status_[i] = case_status(r.status);
   }
 }
 
@@ -328,11 +353,11 @@ void Sweep::recover() {
   for (std::size_t i = 0; i < cp_.cases.size(); ++i) {
     const fs::path dir = case_dir(i);
     const fs::path partial = dir.string() + ".partial", failed = dir.string() + ".failed";
-    if (status_[i] == "done") {
+    if (status_[i] == CaseStatus::Done) {
       missing += !fs::is_directory(dir);
       continue;
     }
-    if (status_[i] == "running") {
+    if (status_[i] == CaseStatus::Running) {
       std::string text;
       if (auto s = read_summary(dir)) {
         // Killed after the rename but before the database heard of it.
@@ -346,17 +371,17 @@ void Sweep::recover() {
         db_->prepare("UPDATE cases SET status = 'pending', started = NULL WHERE id = ?").bind(1, ids_[i]).run();
         event(ids_[i], "reset", "found running at start: the previous sweep stopped mid-case");
       });
-      status_[i] = "pending";
+      status_[i] = CaseStatus::Pending;
       ++reset;
-    } else if (status_[i] == "failed" && cp_.retry_failed) {
+    } else if (status_[i] == CaseStatus::Failed && cp_.retry_failed) {
       db_->transaction([&] {
         db_->prepare("UPDATE cases SET status = 'pending' WHERE id = ?").bind(1, ids_[i]).run();
         event(ids_[i], "retry", "failed in an earlier sweep; campaign.retry_failed = true");
       });
-      status_[i] = "pending";
+      status_[i] = CaseStatus::Pending;
       ++retried;
     }
-    if (status_[i] == "pending") {
+    if (status_[i] == CaseStatus::Pending) {
       if (!resumable(i)) remove_quietly(partial);
       remove_quietly(failed);
       remove_quietly(dir);  // never recorded as done: not a result
@@ -378,7 +403,7 @@ void Sweep::recover() {
   if (reset) say(fmt::format("[sweep] {}: {} case{} left running by a stopped sweep will run again", cp_.name, reset,
                              reset == 1 ? "" : "s"));
   int resuming = 0;
-  for (std::size_t i = 0; i < cp_.cases.size(); ++i) resuming += status_[i] == "pending" && resumable(i);
+  for (std::size_t i = 0; i < cp_.cases.size(); ++i) resuming += status_[i] == CaseStatus::Pending && resumable(i);
   if (resuming)
     say(fmt::format("[sweep] {}: {} interrupted case{} continue{} from {} checkpoint{}", cp_.name, resuming,
                     resuming == 1 ? "" : "s", resuming == 1 ? "s" : "", resuming == 1 ? "its" : "their",
@@ -392,7 +417,7 @@ void Sweep::plan() {
   std::map<std::string, std::size_t> by_file;
   bed_of_.assign(cp_.cases.size(), -1);
   for (std::size_t i = 0; i < cp_.cases.size(); ++i) {
-    if (status_[i] != "pending") continue;
+    if (status_[i] != CaseStatus::Pending) continue;
     queue_.push_back(i);
     const auto& c = cp_.cases[i];
     if (c.bed_file.empty()) continue;
@@ -465,7 +490,7 @@ void Sweep::launch_case(std::size_t i) {
     event(ids_[i], resume ? "resumed" : "started",
           fmt::format("pid of the sweep {}{}", ::getpid(), resume ? "; from the checkpoint of an interrupted run" : ""));
   });
-  status_[i] = "running";
+  status_[i] = CaseStatus::Running;
   Child ch;
   ch.index = i;
   ch.partial = partial;
@@ -555,7 +580,7 @@ void Sweep::record_done(std::size_t i, const std::string& text, const json& summ
   // Fold the write-ahead log into the database file at once, so that the
   // file alone (committed, copied) holds every finished case.
   db_->exec("PRAGMA wal_checkpoint(PASSIVE)");
-  status_[i] = "done";
+  status_[i] = CaseStatus::Done;
   if (wall > 0 && cp_.cases[i].cost > 0) {
     rate_wall_ += wall;
     rate_cost_ += cp_.cases[i].cost;
@@ -572,7 +597,7 @@ void Sweep::record_failed(std::size_t i, const std::string& error, double finish
         .run();
     event(ids_[i], "failed", error.substr(0, 500));
   });
-  status_[i] = "failed";
+  status_[i] = CaseStatus::Failed;
   ++failed_now_;
   fmt::print(stderr, "[sweep] FAILED {}: {}\n", where(i), error);
   std::fflush(stderr);
@@ -621,7 +646,7 @@ void Sweep::finished_case(const Child& ch, const ExitStatus& st) {
       db_->prepare("UPDATE cases SET status = 'pending', started = NULL WHERE id = ?").bind(1, ids_[i]).run();
       event(ids_[i], "interrupted", st.describe() + (keep ? "; its checkpoint is kept and the case resumes from it" : ""));
     });
-    status_[i] = "pending";
+    status_[i] = CaseStatus::Pending;
     if (!stopping_) begin_stop(st.exited ? SIGINT : st.signal, fmt::format("case {} was stopped ({})", where(i), st.describe()));
     return;
   }
@@ -653,7 +678,7 @@ void Sweep::finished_prepare(const Child& ch, const ExitStatus& st) {
           : fmt::format("the bed could not be prepared (dragdem prepare: {}; log {}):\n{}", st.describe(),
                         ch.log.string(), tail_of(ch.log));
   for (std::size_t i : queue_)
-    if (status_[i] == "pending" && bed_of_[i] == static_cast<int>(ch.index)) record_failed(i, error, epoch_now(), 0);
+    if (status_[i] == CaseStatus::Pending && bed_of_[i] == static_cast<int>(ch.index)) record_failed(i, error, epoch_now(), 0);
 }
 
 void Sweep::begin_stop(int sig, const std::string& why) {
@@ -674,9 +699,9 @@ void Sweep::progress(bool force) {
   int done = 0, failed = 0, left = 0, running = 0;
   double left_cost = 0;
   for (std::size_t i = 0; i < status_.size(); ++i) {
-    if (status_[i] == "done") ++done;
-    else if (status_[i] == "failed") ++failed;
-    else if (status_[i] == "running") ++running;
+    if (status_[i] == CaseStatus::Done) ++done;
+    else if (status_[i] == CaseStatus::Failed) ++failed;
+    else if (status_[i] == CaseStatus::Running) ++running;
     else {
       ++left;
       left_cost += cp_.cases[i].cost;
@@ -698,79 +723,67 @@ void Sweep::progress(bool force) {
                   duration_text(t - t_start_)));
 }
 
-int Sweep::run() {
-  if (opt_.program.empty()) throw Error("dragdem sweep: no program to run the cases with");
-  if (::access(opt_.program.c_str(), X_OK) != 0)
-    throw Error(fmt::format("dragdem sweep: cannot execute '{}'", opt_.program.string()));
-  int cores = static_cast<int>(std::thread::hardware_concurrency());
-  if (cores <= 0) cores = 1;
-  jobs_ = opt_.jobs > 0 ? opt_.jobs : cp_.jobs > 0 ? cp_.jobs : std::max(1, cores / cp_.threads_per_case);
+void Sweep::announce() {
+  int missing = 0;
+  for (const auto& b : beds_) missing += b.state == BedState::Missing;
+  say(fmt::format("[sweep] {}: {} cases ({} done, {} failed, {} to run), {} bed{} to prepare; {} job{} x {} "
+                  "thread{}; database {}",
+                  cp_.name, cp_.cases.size(), count(CaseStatus::Done), count(CaseStatus::Failed), queue_.size(),
+                  missing, missing == 1 ? "" : "s", jobs_, jobs_ == 1 ? "" : "s", cp_.threads_per_case,
+                  cp_.threads_per_case == 1 ? "" : "s", cp_.database().string()));
+}
 
-  check_compatible();  // before anything is written
-  SignalGuard guard;
-  open_database();
-  recover();
-  plan();
-  t_start_ = mono_now();
-  last_progress_ = t_start_;
-  {
-    int done = 0, failed = 0;
-    for (const auto& s : status_) done += s == "done", failed += s == "failed";
-    int missing = 0;
-    for (const auto& b : beds_) missing += b.state == BedState::Missing;
-    say(fmt::format("[sweep] {}: {} cases ({} done, {} failed, {} to run), {} bed{} to prepare; {} job{} x {} "
-                    "thread{}; database {}",
-                    cp_.name, cp_.cases.size(), done, failed, queue_.size(), missing, missing == 1 ? "" : "s", jobs_,
-                    jobs_ == 1 ? "" : "s", cp_.threads_per_case, cp_.threads_per_case == 1 ? "" : "s",
-                    cp_.database().string()));
+// Collects the children that ended; true if any did.
+bool Sweep::reap() {
+  bool changed = false;
+  for (std::size_t k = 0; k < running_.size();) {
+    if (auto st = poll_child(running_[k].pid)) {
+      const Child ch = running_[k];
+      running_.erase(running_.begin() + static_cast<long>(k));
+      if (ch.prepare) finished_prepare(ch, *st);
+      else finished_case(ch, *st);
+      changed = true;
+    } else {
+      ++k;
+    }
   }
+  return changed;
+}
 
-  std::size_t next = 0;  // queue_ before this index has been launched or failed
-  for (;;) {
-    // Reap.
-    bool changed = false;
-    for (std::size_t k = 0; k < running_.size();) {
-      if (auto st = poll_child(running_[k].pid)) {
-        const Child ch = running_[k];
-        running_.erase(running_.begin() + static_cast<long>(k));
-        if (ch.prepare) finished_prepare(ch, *st);
-        else finished_case(ch, *st);
-        changed = true;
-      } else {
-        ++k;
-      }
-    }
-    // Signals.
-    if (g_signal && !stopping_) begin_stop(g_signal, fmt::format("interrupted ({})", ::strsignal(g_signal)));
-    if (stopping_ && !killed_ && (g_signals >= 2 || mono_now() > stop_deadline_)) {
-      for (const auto& ch : running_) ::kill(ch.pid, SIGKILL);
-      killed_ = true;
-    }
-    // Launch: beds first, then the most expensive case whose bed is ready.
-    while (!stopping_ && static_cast<int>(running_.size()) < jobs_) {
-      bool launched = false;
-      for (std::size_t b = 0; b < beds_.size() && !launched; ++b)
-        if (beds_[b].state == BedState::Missing) {
-          launch_prepare(b);
-          launched = true;
-        }
-      while (next < queue_.size() && status_[queue_[next]] != "pending") ++next;
-      for (std::size_t q = next; q < queue_.size() && !launched; ++q) {
-        const std::size_t i = queue_[q];
-        if (status_[i] != "pending") continue;
-        if (bed_of_[i] >= 0 && beds_[static_cast<std::size_t>(bed_of_[i])].state != BedState::Ready) continue;
-        launch_case(i);
+// The first signal stops the children gently; a second, or 30 s, kills them.
+void Sweep::handle_signals() {
+  if (g_signal && !stopping_) begin_stop(g_signal, fmt::format("interrupted ({})", ::strsignal(g_signal)));
+  if (stopping_ && !killed_ && (g_signals >= 2 || mono_now() > stop_deadline_)) {
+    for (const auto& ch : running_) ::kill(ch.pid, SIGKILL);
+    killed_ = true;
+  }
+}
+
+// Beds first, then the most expensive case whose bed is ready. `next`:
+// queue_ before this index has been launched or failed.
+void Sweep::launch_ready(std::size_t& next) {
+  while (!stopping_ && static_cast<int>(running_.size()) < jobs_) {
+    bool launched = false;
+    for (std::size_t b = 0; b < beds_.size() && !launched; ++b)
+      if (beds_[b].state == BedState::Missing) {
+        launch_prepare(b);
         launched = true;
       }
-      if (!launched) break;
+    while (next < queue_.size() && status_[queue_[next]] != CaseStatus::Pending) ++next;
+    for (std::size_t q = next; q < queue_.size() && !launched; ++q) {
+      const std::size_t i = queue_[q];
+      if (status_[i] != CaseStatus::Pending) continue;
+      if (bed_of_[i] >= 0 && beds_[static_cast<std::size_t>(bed_of_[i])].state != BedState::Ready) continue;
+      launch_case(i);
+      launched = true;
     }
-    progress(changed);
-    if (running_.empty()) break;
-    ::usleep(50'000);
+    if (!launched) break;
   }
+}
 
-  int done = 0, failed = 0, left = 0;
-  for (const auto& s : status_) done += s == "done", failed += s == "failed", left += s == "pending";
+// The closing line and the exit code: 128 + signal when stopped, 2 when a case failed.
+int Sweep::finish() {
+  const int done = count(CaseStatus::Done), failed = count(CaseStatus::Failed), left = count(CaseStatus::Pending);
   const double elapsed = mono_now() - t_start_;
   if (stopping_) {
     fmt::print(stderr,
@@ -791,6 +804,34 @@ int Sweep::run() {
   say(fmt::format("[sweep] {}: all {} cases done ({} in this sweep, {}); database {}", cp_.name, status_.size(),
                   done_now_, duration_text(elapsed), cp_.database().string()));
   return 0;
+}
+
+int Sweep::run() {
+  if (opt_.program.empty()) throw Error("dragdem sweep: no program to run the cases with");
+  if (::access(opt_.program.c_str(), X_OK) != 0)
+    throw Error(fmt::format("dragdem sweep: cannot execute '{}'", opt_.program.string()));
+  int cores = static_cast<int>(std::thread::hardware_concurrency());
+  if (cores <= 0) cores = 1;
+  jobs_ = opt_.jobs > 0 ? opt_.jobs : cp_.jobs > 0 ? cp_.jobs : std::max(1, cores / cp_.threads_per_case);
+
+  check_compatible();  // before anything is written
+  SignalGuard guard;
+  open_database();
+  recover();
+  plan();
+  t_start_ = mono_now();
+  last_progress_ = t_start_;
+  announce();
+  std::size_t next = 0;
+  for (;;) {
+    const bool changed = reap();
+    handle_signals();
+    launch_ready(next);
+    progress(changed);
+    if (running_.empty()) break;
+    ::usleep(50'000);
+  }
+  return finish();
 }
 
 }  // namespace
