@@ -1,6 +1,9 @@
-// The dragdem command line: prepare a bed, run a drag, import a LAMMPS data
-// file. Library errors arrive as exceptions and leave here as a message and
-// a non-zero exit code (1: bad input, 2: the simulation failed).
+// The dragdem command line: run, prepare, import, sweep, analyze, plot,
+// reproduce, export-lammps, config and snapshot, each a struct of its options
+// (add: declares them to CLI11) and its action (act). Library errors arrive as
+// exceptions and leave here as a message and a non-zero exit code (1: bad
+// input, 2: the simulation failed, 130: interrupted; sweep, analyze, plot and
+// reproduce return their own).
 #include <omp.h>
 
 #include <csignal>
@@ -96,6 +99,304 @@ std::optional<std::string> unknown_subcommand(CLI::App& app, int argc, char** ar
                      argv[1], fmt::join(names, ", "));
 }
 
+struct RunCommand {
+  CLI::App* app = nullptr;
+  Common opts;
+  std::string bed, out, resume;
+  bool force = false;
+
+  void add(CLI::App& parent) {
+    app = parent.add_subcommand("run", "drag an intruder through a bed (pours and settles one when none is given "
+                                       "or cached) and write a run directory; Ctrl-C stops it with a checkpoint");
+    // CONFIG is optional here (--resume needs none), so not add_common.
+    app->add_option("config", opts.config, "configuration file (TOML); see examples/demo.toml")->check(CLI::ExistingFile);
+    app->add_option("--set", opts.sets, "override one key, e.g. --set intruder.velocity=5 (repeatable)");
+    app->add_option("-j,--threads", opts.threads, "OpenMP threads (default: run.threads, 0 = all cores)")
+        ->check(CLI::Range(0, 1024));
+    app->add_flag("-q,--quiet", opts.quiet, "no progress lines");
+    app->add_option("--resume", resume,
+                    "continue the interrupted run in this directory from its checkpoint.ckpt, exactly as if it had "
+                    "not stopped (no CONFIG needed)")
+        ->check(CLI::ExistingDirectory);
+    app->add_option("--bed", bed, "settled bed checkpoint to start from (overrides bed.file)")->check(CLI::ExistingFile);
+    app->add_flag("--force", force, "replace the run already in the output directory (refused without it)");
+    app->add_option("-o,--output", out, "run directory (overrides run.output; default runs/<run.name>)");
+  }
+
+  int act() const {
+    run::RunOptions o;
+    if (!bed.empty()) o.bed = bed;
+    if (!out.empty()) o.output = out;
+    o.quiet = opts.quiet;
+    o.force = force;
+    run::install_stop_handlers();
+    config::Config cfg;
+    if (!resume.empty()) {
+      if (!opts.config.empty() || !opts.sets.empty() || o.bed || o.output)
+        throw Error("run --resume DIR takes its configuration from the checkpoint: give no CONFIG, --set, --bed or -o");
+      o.resume = resume;
+    } else {
+      if (opts.config.empty()) throw Error("run: a configuration file (CONFIG) is required, or --resume DIR");
+      cfg = load(opts);
+    }
+    const auto summary = run::run_drag(cfg, o);
+    print_summary(summary, o.resume   ? o.resume->string()
+                           : o.output ? o.output->string()
+                                      : (cfg.run.output.empty() ? (fs::path("runs") / cfg.run.name).string()
+                                                                : cfg.run.output));
+    return 0;
+  }
+};
+
+struct PrepareCommand {
+  CLI::App* app = nullptr;
+  Common opts;
+  std::string out;
+
+  void add(CLI::App& parent) {
+    app = parent.add_subcommand("prepare", "pour and settle a bed around the intruder and save it as a checkpoint");
+    add_common(app, opts);
+    app->add_option("-o,--output", out, "bed checkpoint to write (default: the bed cache, bed.cache)");
+  }
+
+  int act() const {
+    const auto cfg = load(opts);
+    fs::path file = out.empty() ? fs::path(cfg.bed.cache.empty() ? "." : cfg.bed.cache) /
+                                      fmt::format("bed-{}.ckpt", run::bed_key(cfg))
+                                : fs::path(out);
+    io::require_writable_directory(file);  // before the pour, which may take minutes
+    const auto ck = run::prepare_bed(cfg, opts.quiet);
+    run::require_settled(ck, cfg, file);
+    io::write_checkpoint(file, ck);
+    fmt::print("bed written to {}\n", file.string());
+    return 0;
+  }
+};
+
+struct ImportCommand {
+  CLI::App* app = nullptr;
+  std::string file, out;
+  std::vector<int> grain_types, wall_types, intruder_types;
+  bool quiet = false;
+
+  void add(CLI::App& parent) {
+    app = parent.add_subcommand("import", "turn a LAMMPS data file (atom_style sphere, 2D) into a bed checkpoint");
+    app->add_option("data", file, "LAMMPS data file")->required()->check(CLI::ExistingFile);
+    app->add_option("-o,--output", out, "bed checkpoint to write")->required();
+    app->add_option("--grain-types", grain_types, "LAMMPS atom types that are mobile grains")->required();
+    app->add_option("--wall-types", wall_types, "atom types that are fixed wall disks");
+    app->add_option("--intruder-types", intruder_types, "atom types that are the intruder's surface disks")->required();
+    app->add_flag("-q,--quiet", quiet, "no messages");
+  }
+
+  int act() const {
+    const auto ck = run::import_bed(file, {grain_types, wall_types, intruder_types}, quiet);
+    io::write_checkpoint(out, ck);
+    fmt::print("bed written to {}\n", out);
+    return 0;
+  }
+};
+
+struct SweepCommand {
+  CLI::App* app = nullptr;
+  std::string file;
+  campaign::SweepOptions opt;
+  bool estimate = false;
+  campaign::EstimateOptions est_opt;
+
+  void add(CLI::App& parent) {
+    app = parent.add_subcommand("sweep", "run or resume a campaign of drag runs (a grid of shapes, frictions, "
+                                         "velocities, depths), its state in an SQLite database");
+    app->add_option("campaign", file, "campaign file (TOML); see examples/smoke.toml")->required()->check(CLI::ExistingFile);
+    app->add_option("-j,--jobs", opt.jobs, "cases run at once (default: campaign.jobs, else all cores)")
+        ->check(CLI::Range(0, 1024));
+    app->add_flag("-q,--quiet", opt.quiet, "no progress lines");
+    app->add_flag("--estimate", estimate,
+                  "print what the campaign (what is left of it) will cost, in grain-steps and hours, and run nothing");
+    app->add_option("--ns-per-grain-step", est_opt.ns_per_grain_step,
+                    "speed of one case on one thread for --estimate (default 45, measured on the reference bed)")
+        ->check(CLI::PositiveNumber);
+  }
+
+  int act() {
+    if (estimate) {
+      const auto cp = campaign::load_campaign(file);
+      std::ostringstream os;
+      campaign::print_estimate(os, cp, campaign::done_case_dirs(cp.database()), est_opt);
+      fmt::print("{}", os.str());
+      return 0;
+    }
+    opt.program = fs::canonical("/proc/self/exe");
+    return campaign::run_sweep(file, opt);
+  }
+};
+
+// analyze and plot: a database in, a directory out (beside the database by default).
+struct DatabaseCommand {
+  CLI::App* app = nullptr;
+  std::string db, out;
+  int (*action)(const fs::path&, const fs::path&) = nullptr;
+
+  void add(CLI::App& parent, const char* name, const char* what, const char* out_what,
+           int (*act_with)(const fs::path&, const fs::path&)) {
+    action = act_with;
+    app = parent.add_subcommand(name, what);
+    app->add_option("db", db, "campaign database (campaign.sqlite)")->required()->check(CLI::ExistingFile);
+    app->add_option("-o,--output", out, out_what);
+  }
+
+  int act() const { return action(db, out.empty() ? fs::path(db).parent_path() : fs::path(out)); }
+};
+
+struct ReproduceCommand {
+  CLI::App* app = nullptr;
+  std::string db, out;
+  report::ReproduceOptions opt;
+
+  void add(CLI::App& parent) {
+    app = parent.add_subcommand("reproduce", "REPRODUCTION.md: the paper's tables, claims and figures beside the "
+                                             "campaign's (run `dragdem plot DB -o DIR/figures` first for the images)");
+    app->add_option("db", db, "campaign database (campaign.sqlite)")->required()->check(CLI::ExistingFile);
+    app->add_option("-o,--out", out, "directory for REPRODUCTION.md")->required();
+    app->add_option("--figures", opt.figures, "where the figures are, relative to --out (default: figures)");
+    app->add_option("--tables", opt.tables, "where analyze's tables are written, relative to --out (default: tables)");
+  }
+
+  int act() {
+    opt.db_arg = db;
+    opt.out_arg = out;
+    return report::reproduce(db, out, opt);
+  }
+};
+
+struct ExportCommand {
+  CLI::App* app = nullptr;
+  Common opts;
+  std::string bed, out;
+  std::int64_t steps = -1;
+
+  void add(CLI::App& parent) {
+    app = parent.add_subcommand("export-lammps", "write a LAMMPS data file and input script that run the same drag "
+                                                 "in LAMMPS (same grains, wall, intruder, contact law, dt, skin)");
+    add_common(app, opts);
+    app->add_option("--bed", bed, "bed checkpoint (default: bed.file, the cache, or a freshly prepared bed)")
+        ->check(CLI::ExistingFile);
+    app->add_option("-o,--output", out, "directory for bed.data and in.drag")->required();
+    app->add_option("--steps", steps, "steps of the LAMMPS run (default: the whole travel)");
+  }
+
+  int act() const {
+    const auto cfg = load(opts);
+    run::RunOptions o;
+    if (!bed.empty()) o.bed = bed;
+    o.quiet = opts.quiet;
+    std::string origin;
+    const auto ck = run::obtain_bed(cfg, o.bed, o.quiet, origin);
+    const auto ex = run::export_lammps(cfg, ck, out, steps);
+    fmt::print("LAMMPS input written: {} and {} ({} grains, {} wall and {} intruder disks; dt = {:.6g}, {} steps); "
+               "run it with: cd {} && lmp -in {}\n",
+               ex.data.string(), ex.script.string(), ex.grains, ex.wall, ex.intruder, ex.dt, ex.steps, out,
+               ex.script.filename().string());
+    return 0;
+  }
+};
+
+struct ConfigCommand {
+  CLI::App* app = nullptr;
+  Common opts;
+
+  void add(CLI::App& parent) {
+    app = parent.add_subcommand("config", "print the fully resolved configuration (every default filled in)");
+    add_common(app, opts);
+  }
+
+  int act() const {
+    fmt::print("{}", config::to_toml(load(opts)));
+    return 0;
+  }
+};
+
+struct SnapshotCommand {
+  CLI::App* app = nullptr;
+  render::SnapshotRequest req;
+  std::string dir, out;
+  double window = 0, vmax = 0;
+  CLI::Option *window_opt = nullptr, *vmax_opt = nullptr;
+
+  void add(CLI::App& parent) {
+    app = parent.add_subcommand("snapshot", "PNG images of the bed around the intruder, grains coloured by speed "
+                                            "(the final state, or dump frames with --time)");
+    app->add_option("run_dir", dir, "run directory written by dragdem run")->required();
+    app->add_option("-o,--out", out, "directory for the images (default: RUN_DIR/snapshots)");
+    app->add_option("--time", req.times,
+                    "render the dump frame nearest this time in sqrt(d/g) since the drag started into "
+                    "snapshot_t<T>.png (repeatable; needs output.dump_every > 0)");
+    window_opt = app->add_option("--window", window,
+                                 "half-width in d of the region around the intruder (default: 30, at "
+                                 "most half the box width)");
+    app->add_option("--width", req.options.width_px, "image width in pixels (default 1200)");
+    vmax_opt = app->add_option("--vmax", vmax,
+                               "speed at the top of the colour scale in sqrt(g d) (default: the "
+                               "intruder speed, else the grains' 99th percentile)");
+  }
+
+  int act() {
+    req.run_dir = dir;
+    if (!out.empty()) req.out = out;
+    // Only a given option overrides: the defaults depend on the run.
+    if (*window_opt) req.options.window = window;
+    if (*vmax_opt) req.options.vmax = vmax;
+    for (const auto& w : render::snapshot(req))
+      fmt::print("wrote {} ({}x{} px, t = {:.6g}, x = {:.4g} .. {:.4g}, y = {:.4g} .. {:.4g}, vmax = {:.4g})\n",
+                 w.png.string(), w.size.width, w.size.height, w.time, w.region.x0, w.region.x1, w.region.y0,
+                 w.region.y1, w.vmax);
+    return 0;
+  }
+};
+
+struct Commands {
+  RunCommand run;
+  PrepareCommand prepare;
+  ImportCommand import_bed;
+  SweepCommand sweep;
+  DatabaseCommand analyze, plot;
+  ReproduceCommand reproduce;
+  ExportCommand export_lammps;
+  ConfigCommand config;
+  SnapshotCommand snapshot;
+
+  // In the order --help lists them.
+  void add(CLI::App& app) {
+    run.add(app);
+    prepare.add(app);
+    import_bed.add(app);
+    sweep.add(app);
+    analyze.add(app, "analyze", "the paper's tables and fits from a campaign database",
+                "directory for the tables (default: beside the database)", report::analyze);
+    plot.add(app, "plot", "the paper's figures (PNG and PDF) from a campaign database",
+             "directory for the figures (default: beside the database)", report::plot);
+    reproduce.add(app);
+    export_lammps.add(app);
+    config.add(app);
+    snapshot.add(app);
+  }
+
+  // The chosen subcommand's action (require_subcommand(1): there is one).
+  int act() {
+    if (*run.app) return run.act();
+    if (*prepare.app) return prepare.act();
+    if (*import_bed.app) return import_bed.act();
+    if (*sweep.app) return sweep.act();
+    if (*analyze.app) return analyze.act();
+    if (*plot.app) return plot.act();
+    if (*reproduce.app) return reproduce.act();
+    if (*export_lammps.app) return export_lammps.act();
+    if (*snapshot.app) return snapshot.act();
+    if (*config.app) return config.act();
+    return 0;
+  }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -107,110 +408,8 @@ int main(int argc, char** argv) {
                "through a bed of disks"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "dragdem 0.1.0");
-
-  Common run_opts;
-  std::string run_bed, run_out, run_resume;
-  auto* run = app.add_subcommand("run", "drag an intruder through a bed (pours and settles one when none is given "
-                                        "or cached) and write a run directory; Ctrl-C stops it with a checkpoint");
-  run->add_option("config", run_opts.config, "configuration file (TOML); see examples/demo.toml")->check(CLI::ExistingFile);
-  run->add_option("--set", run_opts.sets, "override one key, e.g. --set intruder.velocity=5 (repeatable)");
-  run->add_option("-j,--threads", run_opts.threads, "OpenMP threads (default: run.threads, 0 = all cores)")
-      ->check(CLI::Range(0, 1024));
-  run->add_flag("-q,--quiet", run_opts.quiet, "no progress lines");
-  run->add_option("--resume", run_resume,
-                  "continue the interrupted run in this directory from its checkpoint.ckpt, exactly as if it had "
-                  "not stopped (no CONFIG needed)")
-      ->check(CLI::ExistingDirectory);
-  run->add_option("--bed", run_bed, "settled bed checkpoint to start from (overrides bed.file)")->check(CLI::ExistingFile);
-  bool run_force = false;
-  run->add_flag("--force", run_force, "replace the run already in the output directory (refused without it)");
-  run->add_option("-o,--output", run_out, "run directory (overrides run.output; default runs/<run.name>)");
-
-  Common prep_opts;
-  std::string prep_out;
-  auto* prep = app.add_subcommand("prepare", "pour and settle a bed around the intruder and save it as a checkpoint");
-  add_common(prep, prep_opts);
-  prep->add_option("-o,--output", prep_out, "bed checkpoint to write (default: the bed cache, bed.cache)");
-
-  std::string imp_file, imp_out;
-  std::vector<int> grain_types, wall_types, intruder_types;
-  bool imp_quiet = false;
-  auto* imp = app.add_subcommand("import", "turn a LAMMPS data file (atom_style sphere, 2D) into a bed checkpoint");
-  imp->add_option("data", imp_file, "LAMMPS data file")->required()->check(CLI::ExistingFile);
-  imp->add_option("-o,--output", imp_out, "bed checkpoint to write")->required();
-  imp->add_option("--grain-types", grain_types, "LAMMPS atom types that are mobile grains")->required();
-  imp->add_option("--wall-types", wall_types, "atom types that are fixed wall disks");
-  imp->add_option("--intruder-types", intruder_types, "atom types that are the intruder's surface disks")->required();
-  imp->add_flag("-q,--quiet", imp_quiet, "no messages");
-
-  std::string sweep_file;
-  campaign::SweepOptions sweep_opt;
-  auto* sweep = app.add_subcommand("sweep", "run or resume a campaign of drag runs (a grid of shapes, frictions, "
-                                            "velocities, depths), its state in an SQLite database");
-  sweep->add_option("campaign", sweep_file, "campaign file (TOML); see examples/smoke.toml")->required()->check(CLI::ExistingFile);
-  sweep->add_option("-j,--jobs", sweep_opt.jobs, "cases run at once (default: campaign.jobs, else all cores)")
-      ->check(CLI::Range(0, 1024));
-  sweep->add_flag("-q,--quiet", sweep_opt.quiet, "no progress lines");
-  bool sweep_estimate = false;
-  campaign::EstimateOptions est_opt;
-  sweep->add_flag("--estimate", sweep_estimate,
-                  "print what the campaign (what is left of it) will cost, in grain-steps and hours, and run nothing");
-  sweep->add_option("--ns-per-grain-step", est_opt.ns_per_grain_step,
-                    "speed of one case on one thread for --estimate (default 45, measured on the reference bed)")
-      ->check(CLI::PositiveNumber);
-
-  std::string an_db, an_out;
-  auto* analyze = app.add_subcommand("analyze", "the paper's tables and fits from a campaign database");
-  analyze->add_option("db", an_db, "campaign database (campaign.sqlite)")->required()->check(CLI::ExistingFile);
-  analyze->add_option("-o,--output", an_out, "directory for the tables (default: beside the database)");
-
-  std::string pl_db, pl_out;
-  auto* plot = app.add_subcommand("plot", "the paper's figures (PNG and PDF) from a campaign database");
-  plot->add_option("db", pl_db, "campaign database (campaign.sqlite)")->required()->check(CLI::ExistingFile);
-  plot->add_option("-o,--output", pl_out, "directory for the figures (default: beside the database)");
-
-  std::string re_db, re_out;
-  report::ReproduceOptions re_opt;
-  auto* repro = app.add_subcommand("reproduce", "REPRODUCTION.md: the paper's tables, claims and figures beside the "
-                                                "campaign's (run `dragdem plot DB -o DIR/figures` first for the images)");
-  repro->add_option("db", re_db, "campaign database (campaign.sqlite)")->required()->check(CLI::ExistingFile);
-  repro->add_option("-o,--out", re_out, "directory for REPRODUCTION.md")->required();
-  repro->add_option("--figures", re_opt.figures, "where the figures are, relative to --out (default: figures)");
-  repro->add_option("--tables", re_opt.tables, "where analyze's tables are written, relative to --out (default: tables)");
-
-  Common exp_opts;
-  std::string exp_bed, exp_out;
-  std::int64_t exp_steps = -1;
-  auto* exp = app.add_subcommand("export-lammps", "write a LAMMPS data file and input script that run the same drag "
-                                                  "in LAMMPS (same grains, wall, intruder, contact law, dt, skin)");
-  add_common(exp, exp_opts);
-  exp->add_option("--bed", exp_bed, "bed checkpoint (default: bed.file, the cache, or a freshly prepared bed)")
-      ->check(CLI::ExistingFile);
-  exp->add_option("-o,--output", exp_out, "directory for bed.data and in.drag")->required();
-  exp->add_option("--steps", exp_steps, "steps of the LAMMPS run (default: the whole travel)");
-
-  Common show_opts;
-  auto* show = app.add_subcommand("config", "print the fully resolved configuration (every default filled in)");
-  add_common(show, show_opts);
-
-  render::SnapshotRequest snap_req;
-  std::string snap_dir, snap_out;
-  double snap_window = 0, snap_vmax = 0;
-  auto* snap = app.add_subcommand("snapshot", "PNG images of the bed around the intruder, grains coloured by speed "
-                                              "(the final state, or dump frames with --time)");
-  snap->add_option("run_dir", snap_dir, "run directory written by dragdem run")->required();
-  snap->add_option("-o,--out", snap_out, "directory for the images (default: RUN_DIR/snapshots)");
-  snap->add_option("--time", snap_req.times,
-                   "render the dump frame nearest this time in sqrt(d/g) since the drag started into "
-                   "snapshot_t<T>.png (repeatable; needs output.dump_every > 0)");
-  auto* snap_window_opt = snap->add_option("--window", snap_window,
-                                           "half-width in d of the region around the intruder (default: 30, at "
-                                           "most half the box width)");
-  snap->add_option("--width", snap_req.options.width_px, "image width in pixels (default 1200)");
-  auto* snap_vmax_opt = snap->add_option("--vmax", snap_vmax,
-                                         "speed at the top of the colour scale in sqrt(g d) (default: the "
-                                         "intruder speed, else the grains' 99th percentile)");
-
+  Commands commands;
+  commands.add(app);
   app.failure_message([](const CLI::App*, const CLI::Error& e) {
     return fmt::format("dragdem: error: {}\nRun with --help for more information.\n", e.what());
   });
@@ -226,81 +425,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 1;
   }
   try {
-    if (*run) {
-      run::RunOptions o;
-      if (!run_bed.empty()) o.bed = run_bed;
-      if (!run_out.empty()) o.output = run_out;
-      o.quiet = run_opts.quiet;
-      o.force = run_force;
-      run::install_stop_handlers();
-      config::Config cfg;
-      if (!run_resume.empty()) {
-        if (!run_opts.config.empty() || !run_opts.sets.empty() || o.bed || o.output)
-          throw Error("run --resume DIR takes its configuration from the checkpoint: give no CONFIG, --set, --bed or -o");
-        o.resume = run_resume;
-      } else {
-        if (run_opts.config.empty()) throw Error("run: a configuration file (CONFIG) is required, or --resume DIR");
-        cfg = load(run_opts);
-      }
-      const auto summary = run::run_drag(cfg, o);
-      print_summary(summary, o.resume   ? o.resume->string()
-                             : o.output ? o.output->string()
-                                        : (cfg.run.output.empty() ? (fs::path("runs") / cfg.run.name).string()
-                                                                  : cfg.run.output));
-    } else if (*prep) {
-      const auto cfg = load(prep_opts);
-      fs::path out = prep_out.empty() ? fs::path(cfg.bed.cache.empty() ? "." : cfg.bed.cache) /
-                                            fmt::format("bed-{}.ckpt", run::bed_key(cfg))
-                                      : fs::path(prep_out);
-      io::require_writable_directory(out);  // before the pour, which may take minutes
-      const auto ck = run::prepare_bed(cfg, prep_opts.quiet);
-      run::require_settled(ck, cfg, out);
-      io::write_checkpoint(out, ck);
-      fmt::print("bed written to {}\n", out.string());
-    } else if (*imp) {
-      const auto ck = run::import_bed(imp_file, {grain_types, wall_types, intruder_types}, imp_quiet);
-      io::write_checkpoint(imp_out, ck);
-      fmt::print("bed written to {}\n", imp_out);
-    } else if (*exp) {
-      const auto cfg = load(exp_opts);
-      run::RunOptions o;
-      if (!exp_bed.empty()) o.bed = exp_bed;
-      o.quiet = exp_opts.quiet;
-      std::string origin;
-      const auto bed = run::obtain_bed(cfg, o.bed, o.quiet, origin);
-      const auto ex = run::export_lammps(cfg, bed, exp_out, exp_steps);
-      fmt::print("LAMMPS input written: {} and {} ({} grains, {} wall and {} intruder disks; dt = {:.6g}, {} steps); "
-                 "run it with: cd {} && lmp -in {}\n",
-                 ex.data.string(), ex.script.string(), ex.grains, ex.wall, ex.intruder, ex.dt, ex.steps, exp_out,
-                 ex.script.filename().string());
-    } else if (*sweep && sweep_estimate) {
-      const auto cp = campaign::load_campaign(sweep_file);
-      std::ostringstream os;
-      campaign::print_estimate(os, cp, campaign::done_case_dirs(cp.database()), est_opt);
-      fmt::print("{}", os.str());
-    } else if (*sweep) {
-      sweep_opt.program = fs::canonical("/proc/self/exe");
-      return campaign::run_sweep(sweep_file, sweep_opt);
-    } else if (*analyze) {
-      return report::analyze(an_db, an_out.empty() ? fs::path(an_db).parent_path() : fs::path(an_out));
-    } else if (*plot) {
-      return report::plot(pl_db, pl_out.empty() ? fs::path(pl_db).parent_path() : fs::path(pl_out));
-    } else if (*repro) {
-      re_opt.db_arg = re_db;
-      re_opt.out_arg = re_out;
-      return report::reproduce(re_db, re_out, re_opt);
-    } else if (*snap) {
-      snap_req.run_dir = snap_dir;
-      if (!snap_out.empty()) snap_req.out = snap_out;
-      if (*snap_window_opt) snap_req.options.window = snap_window;
-      if (*snap_vmax_opt) snap_req.options.vmax = snap_vmax;
-      for (const auto& w : render::snapshot(snap_req))
-        fmt::print("wrote {} ({}x{} px, t = {:.6g}, x = {:.4g} .. {:.4g}, y = {:.4g} .. {:.4g}, vmax = {:.4g})\n",
-                   w.png.string(), w.size.width, w.size.height, w.time, w.region.x0, w.region.x1, w.region.y0,
-                   w.region.y1, w.vmax);
-    } else if (*show) {
-      fmt::print("{}", config::to_toml(load(show_opts)));
-    }
+    return commands.act();
   } catch (const run::Interrupted& e) {
     // std::fputs, not fmt::print: when stderr cannot be written either (a
     // full disk under a redirected stderr), fmt::print would throw from here
@@ -314,5 +439,4 @@ int main(int argc, char** argv) {
     std::fputs(fmt::format("dragdem: error: {}\n", e.what()).c_str(), stderr);
     return 1;
   }
-  return 0;
 }
