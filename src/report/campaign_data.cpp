@@ -290,11 +290,10 @@ std::vector<double> Campaign::mus() const {
   return {s.begin(), s.end()};
 }
 
-Campaign load_campaign(const fs::path& db_path) {
-  Campaign c;
-  c.db = db_path;
-  c.base = fs::absolute(db_path).parent_path();
-  Db db(db_path);
+namespace {
+
+// meta's name, created and analysis settings.
+void read_meta(Db& db, const fs::path& db_path, Campaign& c) {
   std::string analysis_json;
   {
     Stmt st(db, "SELECT key, value FROM meta", db_path);
@@ -308,56 +307,59 @@ Campaign load_campaign(const fs::path& db_path) {
   c.settings = parse_settings(analysis_json, c.warnings);
   if (analysis_json.empty())
     c.warnings.push_back("the database has no meta 'analysis' settings: the documented defaults are used");
+}
 
+// The done cases with their numbers; every case is counted by status, and a
+// done case without numbers, or without a steady state, is noted in c.excluded.
+std::vector<Row> read_done_rows(Db& db, const fs::path& db_path, Campaign& c) {
   std::vector<Row> rows;
-  {
-    Stmt st(db,
-            fmt::format("SELECT {}, F_D, F_D_err, F_L, F_L_err, N, N_err, depth_achieved, steady, summary FROM cases "
-                        "ORDER BY id",
-                        kKeyColumns),
-            db_path);
-    int rc;
-    while ((rc = sqlite3_step(st.s)) == SQLITE_ROW) {
-      Row r;
-      read_key(st, r);
-      c.status_counts[r.status]++;
-      if (r.status != "done") continue;
-      ++c.done_cases;
-      r.F_D = {st.real(9).value_or(kNaN), st.real(10).value_or(kNaN)};
-      r.F_L = {st.real(11).value_or(kNaN), st.real(12).value_or(kNaN)};
-      r.N = {st.real(13).value_or(kNaN), st.real(14).value_or(kNaN)};
-      r.depth_achieved = st.real(15).value_or(kNaN);
-      r.steady = st.null(16) ? -1 : (sqlite3_column_int64(st.s, 16) != 0 ? 1 : 0);
-      fill_from_summary(r, st.text(17), c.base);
-      CaseNote note{r.id, r.series, r.shape, r.status, "", r.mu, r.velocity, r.depth, r.replica};
-      if (!r.F_D.ok() || !r.F_L.ok() || !r.N.ok()) {
-        note.reason = "no F_D, F_L or N in the database or its summary.json";
-        c.excluded.push_back(note);
-        continue;
-      }
-      if (r.steady == 0) {
-        note.reason = "steady state not reached";
-        c.excluded.push_back(note);
-      }
-      rows.push_back(std::move(r));
+  Stmt st(db,
+          fmt::format("SELECT {}, F_D, F_D_err, F_L, F_L_err, N, N_err, depth_achieved, steady, summary FROM cases "
+                      "ORDER BY id",
+                      kKeyColumns),
+          db_path);
+  int rc;
+  while ((rc = sqlite3_step(st.s)) == SQLITE_ROW) {
+    Row r;
+    read_key(st, r);
+    c.status_counts[r.status]++;
+    if (r.status != "done") continue;
+    ++c.done_cases;
+    r.F_D = {st.real(9).value_or(kNaN), st.real(10).value_or(kNaN)};
+    r.F_L = {st.real(11).value_or(kNaN), st.real(12).value_or(kNaN)};
+    r.N = {st.real(13).value_or(kNaN), st.real(14).value_or(kNaN)};
+    r.depth_achieved = st.real(15).value_or(kNaN);
+    r.steady = st.null(16) ? -1 : (sqlite3_column_int64(st.s, 16) != 0 ? 1 : 0);
+    fill_from_summary(r, st.text(17), c.base);
+    CaseNote note{r.id, r.series, r.shape, r.status, "", r.mu, r.velocity, r.depth, r.replica};
+    if (!r.F_D.ok() || !r.F_L.ok() || !r.N.ok()) {
+      note.reason = "no F_D, F_L or N in the database or its summary.json";
+      c.excluded.push_back(note);
+      continue;
     }
-    if (rc != SQLITE_DONE) throw Error(fmt::format("{}: reading cases: {}", db_path.string(), sqlite3_errmsg(db.h)));
+    if (r.steady == 0) {
+      note.reason = "steady state not reached";
+      c.excluded.push_back(note);
+    }
+    rows.push_back(std::move(r));
   }
+  if (rc != SQLITE_DONE) throw Error(fmt::format("{}: reading cases: {}", db_path.string(), sqlite3_errmsg(db.h)));
+  return rows;
+}
 
-  // Which series vary in velocity, which in depth.
+// Which series vary in velocity, which in depth: by name first; any other
+// series by what it varies more (a depth series at two velocities is still a
+// depth series). Fills c's lists of series.
+void classify_series(const std::vector<Row>& rows, Campaign& c) {
   std::map<std::string, std::vector<const Row*>> by_series;
   for (const auto& r : rows) by_series[r.series].push_back(&r);
   std::set<std::string> vel_series, dep_series;
   for (const auto& [name, rs] : by_series) {
     std::map<std::tuple<std::string, double, double>, std::set<double>> vs, ds;
+    std::set<double> all_v, all_d;
     for (const Row* r : rs) {
       vs[{r->shape, r->mu, r->depth}].insert(r->velocity);
       ds[{r->shape, r->mu, r->velocity}].insert(r->depth);
-    }
-    // By name first; any other series by what it varies more (a depth series
-    // at two velocities is still a depth series).
-    std::set<double> all_v, all_d;
-    for (const Row* r : rs) {
       all_v.insert(r->velocity);
       all_d.insert(r->depth);
     }
@@ -378,15 +380,10 @@ Campaign load_campaign(const fs::path& db_path) {
   if (!c.other_series.empty())
     c.warnings.push_back(fmt::format("series {} vary(ies) neither velocity nor depth: not analysed",
                                      fmt::join(c.other_series, ", ")));
+}
 
-  std::map<VKey, std::vector<const Row*>> vg, dg;
-  for (const auto& r : rows) {
-    if (vel_series.count(r.series)) vg[{r.shape, r.mu, r.depth, r.velocity}].push_back(&r);
-    if (dep_series.count(r.series)) dg[{r.shape, r.mu, r.velocity, r.depth}].push_back(&r);
-  }
-  for (const auto& [k, rs] : vg) c.velocity.push_back(make_point(rs, c.base));
-  for (const auto& [k, rs] : dg) c.depth.push_back(make_point(rs, c.base));
-
+// The depth with the most velocity points: the orderings and figures use it.
+void choose_main_depth(Campaign& c) {
   std::map<double, int> per_depth;
   for (const auto& p : c.velocity) per_depth[p.depth]++;
   int best = -1;
@@ -399,6 +396,28 @@ Campaign load_campaign(const fs::path& db_path) {
     c.warnings.push_back(fmt::format("the velocity series span {} depths; the orderings and figures use h = {} (the "
                                      "depth with the most points), Table 1 has a row per depth",
                                      per_depth.size(), c.main_depth));
+}
+
+}  // namespace
+
+Campaign load_campaign(const fs::path& db_path) {
+  Campaign c;
+  c.db = db_path;
+  c.base = fs::absolute(db_path).parent_path();
+  Db db(db_path);
+  read_meta(db, db_path, c);
+  const std::vector<Row> rows = read_done_rows(db, db_path, c);
+  classify_series(rows, c);
+  const std::set<std::string> vel_series(c.velocity_series.begin(), c.velocity_series.end()),
+      dep_series(c.depth_series.begin(), c.depth_series.end());
+  std::map<VKey, std::vector<const Row*>> vg, dg;
+  for (const auto& r : rows) {
+    if (vel_series.count(r.series)) vg[{r.shape, r.mu, r.depth, r.velocity}].push_back(&r);
+    if (dep_series.count(r.series)) dg[{r.shape, r.mu, r.velocity, r.depth}].push_back(&r);
+  }
+  for (const auto& [k, rs] : vg) c.velocity.push_back(make_point(rs, c.base));
+  for (const auto& [k, rs] : dg) c.depth.push_back(make_point(rs, c.base));
+  choose_main_depth(c);
   return c;
 }
 
