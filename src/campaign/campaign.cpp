@@ -297,21 +297,9 @@ Combined combine_replicas(const std::vector<double>& means, const std::vector<do
   return c;
 }
 
-Campaign parse_campaign(const std::string& text, const fs::path& file) {
-  const std::string src = file.string();
-  toml::table root;
-  try {
-    root = toml::parse(text, src);
-  } catch (const toml::parse_error& e) {
-    throw Error(fmt::format("{}:{}:{}: invalid TOML: {}", src, e.source().begin.line, e.source().begin.column,
-                            e.description()));
-  }
-  Campaign cp;
-  cp.file = file;
-  cp.dir = fs::absolute(file).lexically_normal().parent_path();
-  cp.text = text;
-  cp.name = file.stem().string();
+namespace {
 
+void check_sections(const toml::table& root, const std::string& src) {
   for (auto&& [k, node] : root) {
     const std::string name(k.str());
     if (std::find(kSections.begin(), kSections.end(), name) != kSections.end()) continue;
@@ -321,8 +309,10 @@ Campaign parse_campaign(const std::string& text, const fs::path& file) {
                               src, name));
     unknown(src, "section", name, kSections);
   }
+}
 
-  // [campaign]
+// [campaign]; also resolves the output directory, which defaults by the name.
+void read_campaign_section(const toml::table& root, const std::string& src, Campaign& cp) {
   std::string output;
   if (auto* n = root.get("campaign")) {
     if (!n->is_table()) throw Error(fmt::format("{}: 'campaign' must be a table ([campaign])", src));
@@ -344,30 +334,99 @@ Campaign parse_campaign(const std::string& text, const fs::path& file) {
     throw Error(fmt::format("{}: the campaign has no usable name (the file name '{}' is not one): set campaign.name",
                             src, cp.name));
   cp.output = resolve(cp.dir, output.empty() ? (fs::path("runs") / cp.name).string() : output);
+}
 
-  // [analysis]
-  if (auto* n = root.get("analysis")) {
-    if (!n->is_table()) throw Error(fmt::format("{}: 'analysis' must be a table ([analysis])", src));
-    const auto& t = *n->as_table();
-    check_keys(t, fmt::format("{}: [analysis]", src), kAnalysisKeys);
-    const auto w = [&](const char* key) { return fmt::format("{}: analysis.{}", src, key); };
-    if (auto* v = t.get("regime1")) cp.analysis.regime1 = read_bounds(*v, w("regime1"));
-    if (auto* v = t.get("regime2")) cp.analysis.regime2 = read_bounds(*v, w("regime2"));
-    if (auto* v = t.get("regime3")) cp.analysis.regime3 = read_bounds(*v, w("regime3"));
-    if (auto* v = t.get("nsat")) cp.analysis.nsat = read_bounds(*v, w("nsat"));
-  }
+void read_analysis_section(const toml::table& root, const std::string& src, Campaign& cp) {
+  auto* n = root.get("analysis");
+  if (!n) return;
+  if (!n->is_table()) throw Error(fmt::format("{}: 'analysis' must be a table ([analysis])", src));
+  const auto& t = *n->as_table();
+  check_keys(t, fmt::format("{}: [analysis]", src), kAnalysisKeys);
+  const auto w = [&](const char* key) { return fmt::format("{}: analysis.{}", src, key); };
+  if (auto* v = t.get("regime1")) cp.analysis.regime1 = read_bounds(*v, w("regime1"));
+  if (auto* v = t.get("regime2")) cp.analysis.regime2 = read_bounds(*v, w("regime2"));
+  if (auto* v = t.get("regime3")) cp.analysis.regime3 = read_bounds(*v, w("regime3"));
+  if (auto* v = t.get("nsat")) cp.analysis.nsat = read_bounds(*v, w("nsat"));
+}
 
-  // [base]: validated on its own first, so its mistakes are named as [base]'s.
+toml::table read_base(const toml::table& root, const std::string& src) {
   toml::table base;
   if (auto* n = root.get("base")) {
     if (!n->is_table()) throw Error(fmt::format("{}: 'base' must be a table ([base])", src));
     base = *n->as_table();
   }
   check_not_grid_owned(base, src, "base");
-  const auto base_cfg = config::parse_config(toml_text(base), fmt::format("{} [base]", src));
-  const std::uint64_t base_seed = base_cfg.run.seed;
+  return base;
+}
 
-  // [[grid]]
+std::vector<std::string> read_shapes(const toml::node& n, const std::string& kw) {
+  std::vector<std::string> shapes;
+  const auto& a = read_array(n, kw, "shapes (\"S1\" .. \"S7\")");
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const std::string iw = fmt::format("{}[{}]", kw, i);
+    if (!a[i].is_string()) bad(iw, a[i], "a shape name, one of S1 S2 S3 S4 S5 S6 S7");
+    const std::string s = *a[i].value<std::string>();
+    if (std::find(kShapes.begin(), kShapes.end(), s) == kShapes.end()) {
+      std::string msg = fmt::format("{} = \"{}\": unknown shape", iw, s);
+      std::string up = s;
+      for (auto& ch : up) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+      if (std::find(kShapes.begin(), kShapes.end(), up) != kShapes.end())
+        msg += fmt::format(" (did you mean \"{}\"?)", up);
+      throw Error(msg + "; expected one of S1 (square), S2 (rectangle), S3 (disk), S4, S5 (ellipses), S6, S7 "
+                        "(triangles)");
+    }
+    if (std::find(shapes.begin(), shapes.end(), s) != shapes.end())
+      throw Error(fmt::format("{} = \"{}\": the shape appears twice in {}", iw, s, kw));
+    shapes.push_back(s);
+  }
+  return shapes;
+}
+
+std::vector<double> read_velocities(const toml::node& vn, const std::string& w) {
+  // A negative velocity gets its own message: the drag is along +x only.
+  if (vn.is_array())
+    for (std::size_t i = 0; i < vn.as_array()->size(); ++i) {
+      const auto& e = (*vn.as_array())[i];
+      if ((e.is_floating_point() && *e.value<double>() <= 0) || (e.is_integer() && *e.value<std::int64_t>() <= 0))
+        throw Error(fmt::format("{}.velocities[{}] = {}: a velocity must be > 0 (in sqrt(d g); the intruder is "
+                                "dragged along +x, so give speeds, not signed velocities)",
+                                w, i, literal(e)));
+    }
+  return read_numbers(vn, w + ".velocities", "a velocity", 0, 1000, true);
+}
+
+// One [[grid]]; its [grid.base] goes to `gb`. `names` holds the grid names so far.
+Grid read_grid(const toml::table& t, std::size_t gi, const std::string& src, std::set<std::string>& names,
+               toml::table& gb) {
+  const std::string gw = fmt::format("{}: grid[{}]", src, gi);
+  check_keys(t, gw, kGridKeys);
+  Grid g;
+  auto* nm = t.get("name");
+  if (!nm) throw Error(fmt::format("{}: missing key 'name' (the series name, e.g. name = \"velocity\")", gw));
+  g.name = read_name(*nm, gw + ".name");
+  if (!names.insert(g.name).second)
+    throw Error(fmt::format("{}.name = \"{}\": two grids have this name (grids of one series share their "
+                            "series = \"...\", not their name)",
+                            gw, g.name));
+  g.series = g.name;
+  if (auto* se = t.get("series")) g.series = read_name(*se, gw + ".series");
+  const std::string w = fmt::format("{}: grid \"{}\"", src, g.name);
+  for (const char* key : {"shapes", "mu", "velocities", "depths"})
+    if (!t.contains(key)) throw Error(fmt::format("{}: missing key '{}'", w, key));
+  g.shapes = read_shapes(*t.get("shapes"), w + ".shapes");
+  g.mu = read_numbers(*t.get("mu"), w + ".mu", "a friction coefficient", 0, 100, false);
+  g.velocities = read_velocities(*t.get("velocities"), w);
+  g.depths = read_numbers(*t.get("depths"), w + ".depths", "a depth (free surface to centre, in d)", 0, 1e6, false);
+  if (auto* b = t.get("base")) {
+    if (!b->is_table()) throw Error(fmt::format("{}.base: expected a table ([grid.base] after its [[grid]])", w));
+    gb = *b->as_table();
+    check_not_grid_owned(gb, src, fmt::format("grid \"{}\".base", g.name));
+  }
+  return g;
+}
+
+// Every [[grid]] into cp.grids; returns their [grid.base] tables, one per grid.
+std::vector<toml::table> read_grids(const toml::table& root, const std::string& src, Campaign& cp) {
   auto* gnode = root.get("grid");
   if (!gnode)
     throw Error(fmt::format("{}: no [[grid]]: a campaign needs at least one grid (name, shapes, mu, velocities, "
@@ -379,69 +438,83 @@ Campaign parse_campaign(const std::string& text, const fs::path& file) {
   std::set<std::string> names;
   const auto& garr = *gnode->as_array();
   for (std::size_t gi = 0; gi < garr.size(); ++gi) {
-    const auto& t = *garr[gi].as_table();
-    const std::string gw = fmt::format("{}: grid[{}]", src, gi);
-    check_keys(t, gw, kGridKeys);
-    Grid g;
-    auto* nm = t.get("name");
-    if (!nm) throw Error(fmt::format("{}: missing key 'name' (the series name, e.g. name = \"velocity\")", gw));
-    g.name = read_name(*nm, gw + ".name");
-    if (!names.insert(g.name).second)
-      throw Error(fmt::format("{}.name = \"{}\": two grids have this name (grids of one series share their "
-                              "series = \"...\", not their name)",
-                              gw, g.name));
-    g.series = g.name;
-    if (auto* se = t.get("series")) g.series = read_name(*se, gw + ".series");
-    const std::string w = fmt::format("{}: grid \"{}\"", src, g.name);
-    for (const char* key : {"shapes", "mu", "velocities", "depths"})
-      if (!t.contains(key)) throw Error(fmt::format("{}: missing key '{}'", w, key));
-    {
-      const std::string kw = w + ".shapes";
-      const auto& a = read_array(*t.get("shapes"), kw, "shapes (\"S1\" .. \"S7\")");
-      for (std::size_t i = 0; i < a.size(); ++i) {
-        const std::string iw = fmt::format("{}[{}]", kw, i);
-        if (!a[i].is_string()) bad(iw, a[i], "a shape name, one of S1 S2 S3 S4 S5 S6 S7");
-        const std::string s = *a[i].value<std::string>();
-        if (std::find(kShapes.begin(), kShapes.end(), s) == kShapes.end()) {
-          std::string msg = fmt::format("{} = \"{}\": unknown shape", iw, s);
-          std::string up = s;
-          for (auto& ch : up) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
-          if (std::find(kShapes.begin(), kShapes.end(), up) != kShapes.end())
-            msg += fmt::format(" (did you mean \"{}\"?)", up);
-          throw Error(msg + "; expected one of S1 (square), S2 (rectangle), S3 (disk), S4, S5 (ellipses), S6, S7 "
-                            "(triangles)");
-        }
-        if (std::find(g.shapes.begin(), g.shapes.end(), s) != g.shapes.end())
-          throw Error(fmt::format("{} = \"{}\": the shape appears twice in {}", iw, s, kw));
-        g.shapes.push_back(s);
-      }
-    }
-    g.mu = read_numbers(*t.get("mu"), w + ".mu", "a friction coefficient", 0, 100, false);
-    {
-      // A negative velocity gets its own message: the drag is along +x only.
-      const auto* vn = t.get("velocities");
-      if (vn->is_array())
-        for (std::size_t i = 0; i < vn->as_array()->size(); ++i) {
-          const auto& e = (*vn->as_array())[i];
-          if ((e.is_floating_point() && *e.value<double>() <= 0) || (e.is_integer() && *e.value<std::int64_t>() <= 0))
-            throw Error(fmt::format("{}.velocities[{}] = {}: a velocity must be > 0 (in sqrt(d g); the intruder is "
-                                    "dragged along +x, so give speeds, not signed velocities)",
-                                    w, i, literal(e)));
-        }
-      g.velocities = read_numbers(*vn, w + ".velocities", "a velocity", 0, 1000, true);
-    }
-    g.depths = read_numbers(*t.get("depths"), w + ".depths", "a depth (free surface to centre, in d)", 0, 1e6, false);
     toml::table gb;
-    if (auto* b = t.get("base")) {
-      if (!b->is_table()) throw Error(fmt::format("{}.base: expected a table ([grid.base] after its [[grid]])", w));
-      gb = *b->as_table();
-      check_not_grid_owned(gb, src, fmt::format("grid \"{}\".base", g.name));
-    }
-    cp.grids.push_back(std::move(g));
+    cp.grids.push_back(read_grid(*garr[gi].as_table(), gi, src, names, gb));
     grid_bases.push_back(std::move(gb));
   }
+  return grid_bases;
+}
 
-  // The cases: every combination of each grid, times the replicas.
+// The case's own keys over its grid's base. c.spec, the sorted "key = value"
+// lines a resume compares, comes from this table: before the run name and the
+// resolved paths, which depend on where the campaign file lies.
+toml::table case_table(const Case& c, const toml::table& gbase, std::uint64_t base_seed) {
+  toml::table t = gbase;
+  section(t, "intruder").insert_or_assign("shape", c.shape);
+  section(t, "material").insert_or_assign("mu", c.mu);
+  section(t, "intruder").insert_or_assign("velocity", c.velocity);
+  section(t, "intruder").insert_or_assign("depth", c.depth);
+  section(t, "run").insert_or_assign("seed", static_cast<std::int64_t>(base_seed + static_cast<std::uint64_t>(c.replica)));
+  return t;
+}
+
+std::string spec_of(const toml::table& t) {
+  std::vector<std::string> lines;
+  flatten(t, "", lines);
+  std::sort(lines.begin(), lines.end());
+  std::string spec;
+  for (const auto& l : lines) spec += l + "\n";
+  return spec;
+}
+
+// What the case runs with: its own name, paths resolved against the campaign
+// file; the first case's bed cache becomes the campaign's.
+void configure_case(Case& c, toml::table t, Campaign& cp, const std::string& csrc) {
+  section(t, "run").insert_or_assign("name", fmt::format("{}-{}-{}", cp.name, c.series,
+                                                         fs::path(c.dir).filename().string()));
+  auto& bed = section(t, "bed");
+  const auto* cache = bed.get("cache");
+  const bool own = cache == nullptr;
+  const std::string cache_path = own ? (cp.output / "beds").string()
+                                     : resolve(cp.dir, cache->value_or(std::string{})).string();
+  bed.insert_or_assign("cache", cache_path);
+  if (const auto* f = bed.get("file"); f && f->is_string() && !f->value<std::string>()->empty())
+    bed.insert_or_assign("file", resolve(cp.dir, *f->value<std::string>()).string());
+  c.config = config::parse_config(toml_text(t), csrc);
+  c.config.source = csrc;
+  c.config_toml = config::to_toml(c.config);
+  c.bed_key = run::bed_key(c.config);
+  if (!c.config.bed.cache.empty() && c.config.bed.file.empty())
+    c.bed_file = (fs::path(c.config.bed.cache) / fmt::format("bed-{}.ckpt", c.bed_key)).string();
+  if (cp.beds.empty() && !c.config.bed.cache.empty()) {
+    cp.beds = c.config.bed.cache;
+    cp.own_beds = own;
+  }
+  const auto ts = config::choose_time_step(c.config, c.velocity + c.config.time.impact_margin);
+  c.cost = c.config.intruder.travel / c.velocity / ts.dt * c.config.bed.grains;
+}
+
+// The pour's geometry checks depend on neither mu nor (much) the seed: one
+// per geometry, and none where the bed is given or already cached.
+void check_case_geometry(const Case& c, std::set<std::string>& checked, const std::string& csrc) {
+  const auto& b = c.config.bed;
+  const auto& in = c.config.intruder;
+  const std::string geometry = fmt::format(
+      "{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", b.width, b.grains, b.diameter_min, b.diameter_max,
+      b.wall_diameter, b.packing_fraction, b.pour_spacing, in.shape, in.length_x.value_or(-1),
+      in.length_y.value_or(-1), in.surface_diameter, in.x.value_or(-1), in.y.value_or(-1), in.depth);
+  if (c.config.bed.file.empty() && checked.insert(geometry).second && (c.bed_file.empty() || !fs::exists(c.bed_file))) {
+    try {
+      check_geometry(c.config);
+    } catch (const Error& e) {
+      throw Error(fmt::format("{}: {}", csrc, e.what()));
+    }
+  }
+}
+
+// The cases: every combination of each grid, times the replicas.
+void expand_cases(Campaign& cp, const toml::table& base, const std::vector<toml::table>& grid_bases,
+                  std::uint64_t base_seed, const std::string& src) {
   std::set<std::string> bed_checked;
   std::map<std::string, std::string> dirs;
   for (std::size_t gi = 0; gi < cp.grids.size(); ++gi) {
@@ -466,61 +539,43 @@ Campaign parse_campaign(const std::string& text, const fs::path& file) {
               c.dir = (fs::path("cases") / g.series /
                        fmt::format("{}_mu{}_v{}_h{}_r{}", shape, num(mu), num(v), num(depth), r))
                           .string();
-              toml::table t = gbase;
-              section(t, "intruder").insert_or_assign("shape", shape);
-              section(t, "material").insert_or_assign("mu", mu);
-              section(t, "intruder").insert_or_assign("velocity", v);
-              section(t, "intruder").insert_or_assign("depth", depth);
-              section(t, "run").insert_or_assign("seed", static_cast<std::int64_t>(base_seed + static_cast<std::uint64_t>(r)));
-              std::vector<std::string> lines;
-              flatten(t, "", lines);
-              std::sort(lines.begin(), lines.end());
-              for (const auto& l : lines) c.spec += l + "\n";
-              // What the case runs with: its own name, paths resolved against the campaign file.
-              section(t, "run").insert_or_assign("name", fmt::format("{}-{}-{}", cp.name, g.series,
-                                                                     fs::path(c.dir).filename().string()));
-              auto& bed = section(t, "bed");
-              const auto* cache = bed.get("cache");
-              const bool own = cache == nullptr;
-              const std::string cache_path = own ? (cp.output / "beds").string()
-                                                 : resolve(cp.dir, cache->value_or(std::string{})).string();
-              bed.insert_or_assign("cache", cache_path);
-              if (const auto* f = bed.get("file"); f && f->is_string() && !f->value<std::string>()->empty())
-                bed.insert_or_assign("file", resolve(cp.dir, *f->value<std::string>()).string());
+              const toml::table t = case_table(c, gbase, base_seed);
+              c.spec = spec_of(t);
               const std::string csrc = fmt::format("{} (case {})", gsrc, case_label(c));
-              c.config = config::parse_config(toml_text(t), csrc);
-              c.config.source = csrc;
-              c.config_toml = config::to_toml(c.config);
-              c.bed_key = run::bed_key(c.config);
-              if (!c.config.bed.cache.empty() && c.config.bed.file.empty())
-                c.bed_file = (fs::path(c.config.bed.cache) / fmt::format("bed-{}.ckpt", c.bed_key)).string();
-              if (cp.beds.empty() && !c.config.bed.cache.empty()) {
-                cp.beds = c.config.bed.cache;
-                cp.own_beds = own;
-              }
-              const auto ts = config::choose_time_step(c.config, v + c.config.time.impact_margin);
-              c.cost = c.config.intruder.travel / v / ts.dt * c.config.bed.grains;
-              // The pour's geometry checks depend on neither mu nor (much) the seed: one per geometry.
-              const auto& b = c.config.bed;
-              const auto& in = c.config.intruder;
-              const std::string geometry = fmt::format(
-                  "{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", b.width, b.grains, b.diameter_min, b.diameter_max,
-                  b.wall_diameter, b.packing_fraction, b.pour_spacing, in.shape, in.length_x.value_or(-1),
-                  in.length_y.value_or(-1), in.surface_diameter, in.x.value_or(-1), in.y.value_or(-1), in.depth);
-              if (c.config.bed.file.empty() && bed_checked.insert(geometry).second &&
-                  (c.bed_file.empty() || !fs::exists(c.bed_file))) {
-                try {
-                  check_geometry(c.config);
-                } catch (const Error& e) {
-                  throw Error(fmt::format("{}: {}", csrc, e.what()));
-                }
-              }
+              configure_case(c, t, cp, csrc);
+              check_case_geometry(c, bed_checked, csrc);
               if (auto [it, fresh] = dirs.emplace(c.dir, case_label(c)); !fresh)
                 throw Error(fmt::format("{}: cases '{}' and '{}' would share the directory {}", src, it->second,
                                         case_label(c), c.dir));
               cp.cases.push_back(std::move(c));
             }
   }
+}
+
+}  // namespace
+
+Campaign parse_campaign(const std::string& text, const fs::path& file) {
+  const std::string src = file.string();
+  toml::table root;
+  try {
+    root = toml::parse(text, src);
+  } catch (const toml::parse_error& e) {
+    throw Error(fmt::format("{}:{}:{}: invalid TOML: {}", src, e.source().begin.line, e.source().begin.column,
+                            e.description()));
+  }
+  Campaign cp;
+  cp.file = file;
+  cp.dir = fs::absolute(file).lexically_normal().parent_path();
+  cp.text = text;
+  cp.name = file.stem().string();
+  check_sections(root, src);
+  read_campaign_section(root, src, cp);
+  read_analysis_section(root, src, cp);
+  const toml::table base = read_base(root, src);
+  // [base] is validated on its own first, so its mistakes are named as [base]'s.
+  const auto base_cfg = config::parse_config(toml_text(base), fmt::format("{} [base]", src));
+  const std::vector<toml::table> grid_bases = read_grids(root, src, cp);
+  expand_cases(cp, base, grid_bases, base_cfg.run.seed, src);
   if (cp.cases.size() > 1'000'000)
     throw Error(fmt::format("{}: {} cases: more than a sweep should hold; split the campaign", src, cp.cases.size()));
   return cp;
