@@ -207,6 +207,8 @@ int main(int argc, char** argv) {
                                            "half-width in d of the region around the intruder (default: 30, at "
                                            "most half the box width)");
   snap->add_option("--width", snap_req.options.width_px, "image width in pixels (default 1200)");
+  snap->add_flag("--forces", snap_req.options.forces,
+                 "draw the force chains over the bed, line width by normal force (the final state only)");
   auto* snap_vmax_opt = snap->add_option("--vmax", snap_vmax,
                                          "speed at the top of the colour scale in sqrt(g d) (default: the "
                                          "intruder speed, else the grains' 99th percentile)");

@@ -99,10 +99,11 @@ void print_estimate(std::ostream& out, const Campaign& cp, const std::vector<std
       "drag: {:.3g} grain-steps at the maximum travel ({:.1f} core-h), {:.3g} if every run stopped at min_travel "
       "({:.1f} core-h)\n"
       "longest case: {:.3g} steps, {:.1f} core-h\n"
-      "on {} cores ({} jobs x {} threads): {:.1f} h at most, {:.1f} h at least, beds included\n",
+      "on {} cores ({} job{} x {} thread{}): {:.1f} h at most, {:.1f} h at least, beds included\n",
       t.cases, t.cases_left, t.beds, hours(t.bed_grain_steps, ns), opt.settle_time, t.grain_steps_max,
       hours(t.grain_steps_max, ns), t.grain_steps_min, hours(t.grain_steps_min, ns), t.longest_case_steps,
-      hours(t.longest_case_grain_steps, ns), cores, cp.jobs, cp.threads_per_case,
+      hours(t.longest_case_grain_steps, ns), cores, cp.jobs, cp.jobs == 1 ? "" : "s", cp.threads_per_case,
+      cp.threads_per_case == 1 ? "" : "s",
       hours(t.grain_steps_max + t.bed_grain_steps, ns) / cores, hours(t.grain_steps_min + t.bed_grain_steps, ns) / cores);
 }
 

@@ -212,6 +212,8 @@ const std::vector<Field>& fields() {
     // [output]
     v.push_back(number("output", "sample_interval", 0, kInf, true, [](Config& c) -> double& { return c.output.sample_interval; }));
     v.push_back(integer<int>("output", "dump_every", 0, 1'000'000'000, [](Config& c) -> int& { return c.output.dump_every; }));
+    v.push_back(integer<int>("output", "vtk_every", 0, 1'000'000'000, [](Config& c) -> int& { return c.output.vtk_every; }));
+    v.push_back(integer<int>("output", "contacts_every", 0, 1'000'000'000, [](Config& c) -> int& { return c.output.contacts_every; }));
     v.push_back(number("output", "checkpoint_every", 0, kInf, false, [](Config& c) -> double& { return c.output.checkpoint_every; }));
     v.push_back(integer<std::int64_t>("output", "checkpoint_steps", 0, std::numeric_limits<std::int64_t>::max(),
                                       [](Config& c) -> std::int64_t& { return c.output.checkpoint_steps; }));

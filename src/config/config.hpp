@@ -72,6 +72,8 @@ struct TimeSection {
 struct OutputSection {
   double sample_interval = 5e-4;
   int dump_every = 0;              // steps between LAMMPS dump frames (0: none)
+  int vtk_every = 0;               // steps between ParaView frames (frames.pvd, vtk/; 0: none)
+  int contacts_every = 0;          // steps between contact-network frames (contacts.dump; 0: none)
   double checkpoint_every = 300;   // wall-clock seconds between checkpoints (0: none)
   std::int64_t checkpoint_steps = 0;  // steps between checkpoints (0: none)
   int theta_bins = 72;

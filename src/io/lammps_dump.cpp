@@ -68,6 +68,27 @@ void DumpWriter::write(const DumpFrame& f) {
   ++frames_;
 }
 
+void DumpWriter::write_raw(std::string_view text, std::size_t frames) {
+  out_.write(text);
+  frames_ += frames;
+}
+
+std::string first_frames(const std::string& text, std::size_t n, const std::filesystem::path& file) {
+  constexpr std::string_view kStart = "ITEM: TIMESTEP\n";
+  std::size_t at = 0, found = 0;
+  while (found <= n) {
+    const std::size_t next = text.find(kStart, at);
+    if (next == std::string::npos) break;
+    if (next == 0 || text[next - 1] == '\n') {
+      if (found == n) return text.substr(0, next);
+      ++found;
+    }
+    at = next + kStart.size();
+  }
+  if (found == n) return text;
+  throw Error(fmt::format("'{}' has {} frames, fewer than the {} its run's checkpoint saw", file.string(), found, n));
+}
+
 void DumpWriter::flush() { out_.flush(); }
 
 void DumpWriter::close() { out_.close(); }

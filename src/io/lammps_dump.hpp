@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "io/atomic_file.hpp"
@@ -46,6 +47,10 @@ class DumpWriter {
   void write(const DumpFrame& frame);
   void flush();
   void close();  // flush and close; throws on a write error
+  // Frames kept from before a resume, written as they were, and the switch
+  // of the file they were written to in place of the old one.
+  void write_raw(std::string_view text, std::size_t frames);
+  void rename_to(const std::filesystem::path& target) { out_.rename_to(target); }
   const std::filesystem::path& path() const { return out_.path(); }
   std::size_t frames_written() const { return frames_; }
 
@@ -76,5 +81,9 @@ struct DumpFrameData {
 // anything it cannot read (a truncated frame, a triclinic box, a field that
 // is not a number, a frame without id / x / y).
 std::vector<DumpFrameData> read_dump_frames(const std::filesystem::path& path);
+
+// The first `n` frames of a text of frames that each start with
+// "ITEM: TIMESTEP" (a dump, or a dump local); Error when it has fewer.
+std::string first_frames(const std::string& text, std::size_t n, const std::filesystem::path& file);
 
 }  // namespace dragdem::io

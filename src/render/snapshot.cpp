@@ -10,8 +10,11 @@
 #include <numbers>
 #include <unordered_map>
 
+#include "config/config.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "observe/contact_forces.hpp"
+#include "run/engine_setup.hpp"
 #include "scene/scene.hpp"
 
 namespace fs = std::filesystem;
@@ -137,6 +140,23 @@ Frame frame_from_checkpoint(const RunInfo& run) {
   f.intruder_speed = intruder_speed_of(f);
   f.shape = drawable_shape(in);
   return f;
+}
+
+void add_force_chains(Frame& f, const RunInfo& run) {
+  const io::Checkpoint& ck = run.final_state;
+  if (!ck.meta.contains("run_state") || !ck.meta["run_state"].contains("config"))
+    throw Error(fmt::format("checkpoint '{}' has no run configuration: --forces needs a drag run's final.ckpt",
+                            run.checkpoint.string()));
+  const auto c = config::parse_config(ck.meta["run_state"]["config"].get<std::string>(),
+                                      run.checkpoint.string() + " (its configuration)");
+  const auto e = run::engine_from(ck, run::engine_params(c, ck.dt, ck.box_width));
+  // A resumed engine keeps the saved net forces but not the per-contact ones:
+  // one force pass (histories untouched) at the final state gives them. Its
+  // damping sees the final velocities, not the last pass's half-step ones:
+  // a difference far below a line width.
+  e->setup(false);
+  for (const auto& k : observe::contact_forces(*e))
+    if (k.fn > 0) f.chains.push_back({k.xi, k.yi, k.xj, k.yj, k.fn});
 }
 
 Frame frame_from_dump(const RunInfo& run, const io::DumpFrameData& d, const fs::path& dump) {
@@ -316,6 +336,24 @@ void draw_outline(cairo_t* cr, const Frame& f, const Region& r, const Style& st)
   });
 }
 
+// Line width by normal force, as in the force-chain pictures of the
+// granular literature: the strongest contact 0.4 d wide, the weak ones thin.
+void draw_chains(cairo_t* cr, const Frame& f, const Region& r) {
+  double fmax = 0;
+  for (const auto& c : f.chains) fmax = std::max(fmax, c.fn);
+  if (!(fmax > 0)) return;
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  cairo_set_source_rgba(cr, 0.05, 0.05, 0.05, 0.85);
+  for (const auto& c : f.chains)
+    for_images(c.x1, 1.0, f.box_width, r, [&](double x) {
+      cairo_new_path(cr);
+      cairo_move_to(cr, x, c.y1);
+      cairo_line_to(cr, x + (c.x2 - c.x1), c.y2);
+      cairo_set_line_width(cr, 0.4 * c.fn / fmax);
+      cairo_stroke(cr);
+    });
+}
+
 void draw_map(cairo_t* cr, const Frame& f, const Region& r, const ImageSize& size, double vmax) {
   const double scale = size.width / (r.x1 - r.x0);
   cairo_save(cr);
@@ -327,6 +365,7 @@ void draw_map(cairo_t* cr, const Frame& f, const Region& r, const ImageSize& siz
   cairo_translate(cr, -r.x0, -r.y0);
   const Style st{std::max(0.03, 0.6 / scale), std::max(0.15, 2.0 / scale)};
   draw_disks(cr, f, r, vmax, st);
+  draw_chains(cr, f, r);
   draw_outline(cr, f, r, st);
   cairo_restore(cr);
 }
@@ -440,8 +479,11 @@ std::vector<Written> snapshot(const SnapshotRequest& req) {
   const RunInfo run = read_run(req.run_dir);
   const fs::path out = req.out ? *req.out : req.run_dir / "snapshots";
   std::vector<Written> written;
+  if (req.options.forces && !req.times.empty())
+    throw Error("--forces draws the final state's force chains; it cannot be combined with --time");
   if (req.times.empty()) {
-    const Frame f = frame_from_checkpoint(run);
+    Frame f = frame_from_checkpoint(run);
+    if (req.options.forces) add_force_chains(f, run);
     fs::create_directories(out);
     written.push_back(render_one(f, req.options, out / "final.png"));
     return written;

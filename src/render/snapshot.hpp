@@ -43,6 +43,12 @@ struct Frame {
   Vec2 centre;                           // the intruder's area centroid, x in [0, box_width)
   double intruder_speed = 0;             // |v| of the intruder's disks
   std::optional<body::ShapeSpec> shape;  // the outline to draw; none for an imported intruder
+  // Force chains (filled by add_force_chains): a line between the centres of
+  // each pair in compressive contact, j's end the image nearest i.
+  struct Chain {
+    double x1, y1, x2, y2, fn;
+  };
+  std::vector<Chain> chains;
   std::size_t size() const { return x.size(); }
 };
 
@@ -60,6 +66,9 @@ RunInfo read_run(const std::filesystem::path& run_dir);
 
 // The final state of the run.
 Frame frame_from_checkpoint(const RunInfo& run);
+// The final state's force chains: the contacts of an engine rebuilt from
+// final.ckpt with the run's configuration, after one force pass.
+void add_force_chains(Frame& f, const RunInfo& run);
 // A dump frame of the run; throws Error (naming `dump`) if it lacks radius or
 // velocity columns or does not match the checkpoint's particles.
 Frame frame_from_dump(const RunInfo& run, const io::DumpFrameData& f, const std::filesystem::path& dump);
@@ -95,6 +104,7 @@ struct SnapshotOptions {
   int width_px = 1200;
   std::optional<double> vmax;  // top of the colour scale; default: the intruder speed, else the
                                // 99th percentile of the grain speeds
+  bool forces = false;         // draw the force chains over the bed (the final state only)
 };
 
 // The half-width used for this frame.

@@ -21,6 +21,7 @@
 #include "observe/recorder.hpp"
 #include "run/bed.hpp"
 #include "run/engine_setup.hpp"
+#include "run/frames.hpp"
 #include "run/progress.hpp"
 #include "run/run_length.hpp"
 #include "run/stop.hpp"
@@ -70,6 +71,10 @@ struct Drag {
   std::unique_ptr<observe::IntruderProbe> probe;
   observe::Recorder rec;
   std::unique_ptr<io::DumpWriter> dump;
+  std::unique_ptr<VtkFrames> vtk;
+  std::unique_ptr<ContactsDump> contacts;
+  // Frames each file had at the checkpoint a resumed run starts from.
+  std::size_t dump_frames_before = 0, vtk_frames_before = 0, contact_frames_before = 0;
   json meta;  // carried into every checkpoint of the run
   std::string origin;
   std::int64_t step0 = 0, total_steps = 0;  // total_steps: the maximum travel's
@@ -94,14 +99,28 @@ struct Drag {
   void save(const fs::path& file) {
     rec.series->flush();
     if (dump) dump->flush();
+    if (contacts) contacts->flush();
     meta["run_state"] = {{"step0", step0}, {"total_steps", total_steps}, {"config", config::to_toml(c)},
                          {"recorder", rec.state()}, {"dump_frames", dump ? dump->frames_written() : 0},
+                         {"vtk_frames", vtk ? vtk->frames() : 0}, {"contact_frames", contacts ? contacts->frames() : 0},
                          {"checks", checks}, {"wall_seconds", wall_seconds()}, {"resumes", resumes}};
     io::write_checkpoint(file, checkpoint_of(*e, meta));
   }
 };
 
 const std::vector<std::string> kSeriesColumns{"t", "x", "F_D", "F_L", "torque", "N"};
+
+// A frame file of a resumed run keeps the frames its checkpoint had seen:
+// they are written to a new file beside it, which replaces it whole.
+template <class Writer>
+std::unique_ptr<Writer> reopen_frames(const fs::path& file, std::size_t keep) {
+  if (keep == 0) return std::make_unique<Writer>(file);
+  const std::string kept = io::first_frames(io::read_text_file(file), keep, file);
+  auto w = std::make_unique<Writer>(file.parent_path() / (".resume-" + file.filename().string()));
+  w->write_raw(kept, keep);
+  w->rename_to(file);
+  return w;
+}
 
 void open_outputs(Drag& d, std::int64_t keep_rows) {
   // On resume the series keeps exactly the rows the checkpoint had seen:
@@ -137,7 +156,11 @@ void open_outputs(Drag& d, std::int64_t keep_rows) {
                               d.series_path().string(), keep_rows, e.what()));
     }
   }
-  if (d.c.output.dump_every > 0) d.dump = std::make_unique<io::DumpWriter>(d.dir / "dump.lammpstrj");
+  const auto& out = d.c.output;
+  if (out.dump_every > 0) d.dump = reopen_frames<io::DumpWriter>(d.dir / "dump.lammpstrj", d.dump_frames_before);
+  if (out.contacts_every > 0)
+    d.contacts = reopen_frames<ContactsDump>(d.dir / "contacts.dump", d.contact_frames_before);
+  if (out.vtk_every > 0) d.vtk = std::make_unique<VtkFrames>(d.dir, out.vtk_every, d.ts.dt, d.vtk_frames_before);
 }
 
 Drag start_fresh(config::Config c, const RunOptions& opt) {
@@ -239,6 +262,9 @@ Drag start_resume(const fs::path& dir, const RunOptions& opt) {
   d.rec.restore(rs.at("recorder"));
   d.length = run_length(d.c.intruder, d.ts.dt, d.ts.steps_per_sample, d.rec.stats_bin);
   d.checks = rs.value("checks", std::int64_t{0});
+  d.dump_frames_before = rs.value("dump_frames", std::size_t{0});
+  d.vtk_frames_before = rs.value("vtk_frames", std::size_t{0});
+  d.contact_frames_before = rs.value("contact_frames", std::size_t{0});
   d.wall_before = rs.value("wall_seconds", 0.0);
   d.resumes = rs.value("resumes", 0) + 1;
   open_outputs(d, d.rec.samples);
@@ -298,6 +324,8 @@ StopReason drag_loop(Drag& d, const RunOptions& opt, std::string& failure, doubl
         return StopReason::TargetReached;
       }
       if (d.dump && k % c.output.dump_every == 0) write_dump(*d.dump, *d.e);
+      if (d.contacts && k % c.output.contacts_every == 0) d.contacts->write(*d.e);
+      if (d.vtk && k % c.output.vtk_every == 0) d.vtk->write(*d.e, *d.probe);
       const bool by_steps = c.output.checkpoint_steps > 0 && k % c.output.checkpoint_steps == 0;
       // The first checkpoint comes early, so a run killed in its first minutes can still resume.
       const double every = d.checkpoints == 0 ? std::min(kFirstCheckpointSeconds, c.output.checkpoint_every)
@@ -451,6 +479,7 @@ nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
     opt.on_progress({d.done(), d.total_steps, static_cast<double>(d.done()) * d.ts.dt * d.c.intruder.velocity, wall});
   d.rec.series->close();
   if (d.dump) d.dump->close();
+  if (d.contacts) d.contacts->close();
   auto summary = summarize(d, outcome, failure, wall, d.done() - done_before, output_seconds);
   if (outcome == StopReason::TargetReached)
     say(opt.quiet, fmt::format("[run] target reached after {:.4g} d of {} d: relative errors F_D {:.3g}, N {:.3g}",

@@ -37,7 +37,8 @@ const std::vector<std::string> kNumericKeys = {
     "intruder.surface_diameter", "intruder.length_x", "intruder.length_y", "intruder.depth", "intruder.velocity",
     "intruder.travel", "intruder.target_error", "intruder.min_travel", "intruder.check_travel", "time.dt",
     "time.contact_steps", "time.impact_margin", "time.skin", "time.gravity", "time.max_overlap",
-    "output.sample_interval", "output.dump_every", "output.checkpoint_every", "output.checkpoint_steps",
+    "output.sample_interval", "output.dump_every", "output.vtk_every", "output.contacts_every",
+    "output.checkpoint_every", "output.checkpoint_steps",
     "output.theta_bins", "output.stats_bin", "output.progress_every"};
 const std::vector<std::string> kOptionalKeys = {"intruder.x", "intruder.y"};
 const std::vector<std::string> kExtremes = {"0", "-1", "nan", "inf", "1e-30", "1e30"};

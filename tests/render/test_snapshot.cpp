@@ -298,6 +298,31 @@ TEST_F(Snapshot, AHugeWindowShowsTheWholeBedAtMostOnceEachSideAndReturnsAtOnce) 
   }
 }
 
+TEST_F(Snapshot, ForcesDrawTheChainsOverTheBed) {
+  // The same picture with and without --forces: the chains add dark lines.
+  auto dark_pixels = [&](const fs::path& png) {
+    const Image img(png);
+    int n = 0;
+    for (int y = 0; y < img.height(); ++y)
+      for (int x = 0; x < img.width(); ++x) {
+        const auto c = img.at(x, y);
+        n += c.r < 0.2 && c.g < 0.2 && c.b < 0.2;
+      }
+    return n;
+  };
+  ASSERT_EQ(cli({"snapshot", "run", "--window", "6", "--width", "400", "--out", "plain"}).code, 0);
+  const auto r = cli({"snapshot", "run", "--window", "6", "--width", "400", "--out", "chains", "--forces"});
+  ASSERT_EQ(r.code, 0) << r;
+  const int plain = dark_pixels(root() / "plain" / "final.png"), chains = dark_pixels(root() / "chains" / "final.png");
+  EXPECT_GT(chains, plain + 500) << "plain " << plain << ", with chains " << chains;
+  const auto f = render::frame_from_checkpoint(render::read_run(run_dir()));
+  render::Frame g = f;
+  render::add_force_chains(g, render::read_run(run_dir()));
+  EXPECT_GE(g.chains.size(), 10u) << "the fixture's bed, barely settled, has few contacts but not none";
+  for (const auto& c : g.chains) EXPECT_GT(c.fn, 0);
+  EXPECT_TRUE(rejected(cli({"snapshot", "run", "--forces", "--time", "0.1"}), {"--forces", "--time"}));
+}
+
 TEST_F(Snapshot, DumpFramesNearestEachTime) {
   const auto run = render::read_run(run_dir());
   const auto frames = io::read_dump_frames(run_dir() / "dump.lammpstrj");

@@ -1,0 +1,27 @@
+#pragma once
+// The contact network of the current step (force chains): every touching
+// pair with the force the engine's last force pass gave it, read from the
+// neighbour list, never recomputed (so the forces on a grain sum to its net
+// contact force exactly as the engine summed them, up to summation order).
+#include <cstdint>
+#include <vector>
+
+#include "engine/engine.hpp"
+
+namespace dragdem::observe {
+
+struct ContactForce {
+  std::uint32_t id_i = 0, id_j = 0;  // stable particle ids; the force below acts on i
+  double xi = 0, yi = 0;             // i's centre
+  double xj = 0, yj = 0;             // j's centre, the periodic image nearest i (x may leave the box)
+  double px = 0, py = 0;             // contact point: on the line of centres, mid-overlap
+  double nx = 0, ny = 0;             // unit normal from i to j
+  double fx = 0, fy = 0;             // force on i from j (on j: the negative)
+  double fn = 0;                     // normal force, > 0 when compressive (-F.n)
+  double ft = 0;                     // tangential force F.t, t = (-ny, nx)
+  double overlap = 0;                // r_i + r_j - |x_j - x_i|
+};
+
+std::vector<ContactForce> contact_forces(const engine::Engine& e);
+
+}  // namespace dragdem::observe
