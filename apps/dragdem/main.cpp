@@ -335,6 +335,8 @@ struct SnapshotCommand {
                                  "half-width in d of the region around the intruder (default: 30, at "
                                  "most half the box width)");
     app->add_option("--width", req.options.width_px, "image width in pixels (default 1200)");
+    app->add_flag("--forces", req.options.forces,
+                  "draw the force chains over the bed, line width by normal force (the final state only)");
     vmax_opt = app->add_option("--vmax", vmax,
                                "speed at the top of the colour scale in sqrt(g d) (default: the "
                                "intruder speed, else the grains' 99th percentile)");
