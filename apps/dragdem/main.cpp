@@ -18,6 +18,7 @@
 #include "CLI/CLI.hpp"
 #include "config/config.hpp"
 #include "core/error.hpp"
+#include "core/version.hpp"
 #include "fmt/format.h"
 #include "fmt/ranges.h"
 #include "io/checkpoint.hpp"
@@ -409,7 +410,7 @@ int main(int argc, char** argv) {
   CLI::App app{"dragdem: 2D granular DEM (LAMMPS gran/hertz/history contacts) of a shaped intruder dragged "
                "through a bed of disks"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "dragdem 0.1.0");
+  app.set_version_flag("--version", std::string("dragdem ") + kVersion);
   Commands commands;
   commands.add(app);
   app.failure_message([](const CLI::App*, const CLI::Error& e) {

@@ -12,6 +12,7 @@
 #include "analysis/steady_window.hpp"
 #include "config/time_step.hpp"
 #include "core/error.hpp"
+#include "core/version.hpp"
 #include "engine/engine.hpp"
 #include "fmt/format.h"
 #include "io/atomic_file.hpp"
@@ -379,7 +380,7 @@ json summarize(Drag& d, StopReason outcome, const std::string& failure, double w
   const auto& rec = d.rec;
   const auto& ts = d.ts;
   json summary;
-  summary["dragdem_version"] = "0.1.0";
+  summary["dragdem_version"] = kVersion;
   summary["name"] = c.run.name;
   summary["shape"] = d.probe->intruder().shape.id;
   summary["mu"] = c.material.contact.mu;
