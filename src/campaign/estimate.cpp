@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <map>
 #include <ostream>
+#include <filesystem>
 #include <set>
 #include <tuple>
 
@@ -12,6 +13,7 @@
 #include "run/drag_run.hpp"
 
 namespace dragdem::campaign {
+namespace fs = std::filesystem;
 namespace {
 
 struct CaseCost {
@@ -63,7 +65,9 @@ CampaignCost estimate(const Campaign& cp, const std::vector<std::string>& done_d
       t.longest_case_grain_steps = k.steps_max * n;
       t.longest_case_steps = k.steps_max;
     }
-    if (!c.bed_file.empty() && beds.insert(c.bed_key).second) t.bed_grain_steps += bed_steps(c, opt) * n;
+    // A bed already in the cache costs nothing.
+    if (!c.bed_file.empty() && !fs::exists(c.bed_file) && beds.insert(c.bed_key).second)
+      t.bed_grain_steps += bed_steps(c, opt) * n;
   }
   t.beds = beds.size();
   return t;

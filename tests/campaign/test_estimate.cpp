@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <set>
 #include <sstream>
 
 #include "campaign/campaign.hpp"
@@ -36,7 +37,14 @@ TEST(Estimate, SumsEveryCaseAtItsMaximumAndMinimumTravel) {
   EXPECT_NEAR(t.grain_steps_max / grain_steps(cp, false), 1.0, 1e-12);
   EXPECT_NEAR(t.grain_steps_min / grain_steps(cp, true), 1.0, 1e-12);
   EXPECT_LT(t.grain_steps_min, t.grain_steps_max);
-  EXPECT_EQ(t.beds, 42u) << "21 (shape, mu) beds at h = 30 and 21 more for the depth series";
+  // A bed already in the cache (a sweep has run here) costs nothing.
+  std::set<std::string> keys, missing;
+  for (const auto& c : cp.cases) {
+    keys.insert(c.bed_key);
+    if (!fs::exists(c.bed_file)) missing.insert(c.bed_key);
+  }
+  EXPECT_EQ(keys.size(), 42u) << "21 (shape, mu) beds at h = 30 and 21 more for the depth series";
+  EXPECT_EQ(t.beds, missing.size());
 }
 
 TEST(Estimate, DoneCasesCostNothing) {
