@@ -88,23 +88,10 @@ std::string literal(const toml::node& n) {
   throw Error(fmt::format("{} = {}: expected {}", where, literal(n), expect));
 }
 
-std::string nearest(const std::string& word, const std::vector<std::string>& names) {
-  std::string best;
-  std::size_t best_d = std::numeric_limits<std::size_t>::max();
-  for (const auto& n : names) {
-    const std::size_t d = config::edit_distance(word, n);
-    if (d < best_d) {
-      best_d = d;
-      best = n;
-    }
-  }
-  return best_d <= std::max<std::size_t>(2, word.size() / 2) ? best : std::string{};
-}
-
 [[noreturn]] void unknown(const std::string& where, const std::string& what, const std::string& name,
                           const std::vector<std::string>& valid) {
   std::string msg = fmt::format("{}: unknown {} '{}'", where, what, name);
-  if (auto s = nearest(name, valid); !s.empty()) msg += fmt::format(" (did you mean '{}'?)", s);
+  if (auto s = config::nearest(name, valid); !s.empty()) msg += fmt::format(" (did you mean '{}'?)", s);
   msg += "; valid:";
   for (const auto& v : valid) msg += " " + v;
   throw Error(msg);

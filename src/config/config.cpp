@@ -226,17 +226,6 @@ const std::vector<Field>& fields() {
   return all;
 }
 
-template <class Names>
-std::string nearest(const std::string& word, const Names& names) {
-  std::string best;
-  std::size_t best_d = std::numeric_limits<std::size_t>::max();
-  for (const auto& n : names) {
-    const std::size_t d = edit_distance(word, n);
-    if (d < best_d) { best_d = d; best = n; }
-  }
-  return best_d <= std::max<std::size_t>(2, word.size() / 2) ? best : std::string{};
-}
-
 std::vector<std::string> section_names() {
   std::vector<std::string> s;
   for (const auto& f : fields())
@@ -301,6 +290,19 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
     std::swap(prev, cur);
   }
   return prev[b.size()];
+}
+
+std::string nearest(const std::string& word, const std::vector<std::string>& names) {
+  std::string best;
+  std::size_t best_d = std::numeric_limits<std::size_t>::max();
+  for (const auto& n : names) {
+    const std::size_t d = edit_distance(word, n);
+    if (d < best_d) {
+      best_d = d;
+      best = n;
+    }
+  }
+  return best_d <= std::max<std::size_t>(2, word.size() / 2) ? best : std::string{};
 }
 
 Config parse_config(const std::string& text, const std::string& source) {

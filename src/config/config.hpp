@@ -106,5 +106,8 @@ void apply_override(Config& c, const std::string& assignment);
 
 // Levenshtein distance, for "did you mean" suggestions.
 std::size_t edit_distance(const std::string& a, const std::string& b);
+// The name in `names` nearest to `word` (edit distance at most max(2,
+// half its length)), for "did you mean"; "" when none is near.
+std::string nearest(const std::string& word, const std::vector<std::string>& names);
 
 }  // namespace dragdem::config
