@@ -8,7 +8,8 @@
 //    decompresses gzip, detected by its magic bytes, not by the name).
 //  - OutputFile: a buffered, checked output stream, plain or gzip, used by
 //    the CSV table writer and the dump writer.
-//  - parse_double / parse_int64: the strict number parsing all readers share.
+//  - parse_double / parse_int64 / split_ws: the strict number parsing and the
+//    word splitting all readers share.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -93,5 +94,7 @@ class OutputFile {
 // Returns false when `text` is empty or not entirely a number.
 bool parse_double(std::string_view text, double& value);
 bool parse_int64(std::string_view text, std::int64_t& value);
+// The words of a line, split at spaces, tabs and carriage returns.
+std::vector<std::string_view> split_ws(std::string_view s);
 
 }  // namespace dragdem::io
