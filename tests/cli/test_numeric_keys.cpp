@@ -24,6 +24,8 @@
 
 #include "nlohmann/json.hpp"
 
+#include "../support/text.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -64,18 +66,8 @@ travel = 0.2
 progress_every = 0
 )";
 
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using dragdem::testing::quote;
+using dragdem::testing::slurp;
 
 struct Outcome {
   int code = -1;  // exit code, or 128 + signal

@@ -27,6 +27,8 @@
 #include "render/snapshot.hpp"
 #include "report/report.hpp"
 
+#include "../support/text.hpp"
+
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using namespace dragdem;
@@ -42,18 +44,8 @@ std::ostream& operator<<(std::ostream& os, const Result& r) {
   return os << "exit " << r.code << ", output:\n" << r.output;
 }
 
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using dragdem::testing::quote;
+using dragdem::testing::slurp;
 
 const char* kTinyRun = R"([run]
 name = "tiny"
