@@ -32,6 +32,7 @@
 #include "campaign/sweep.hpp"
 #include "core/error.hpp"
 #include "nlohmann/json.hpp"
+#include "../support/command.hpp"
 
 namespace fs = std::filesystem;
 using namespace dragdem;
@@ -42,46 +43,14 @@ namespace {
 const fs::path kCli = DRAGDEM_CLI;
 const fs::path kExamples = DRAGDEM_EXAMPLES;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void spit(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-}
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-struct Result {
-  int code = -1;
-  std::string output;
-};
-
-std::ostream& operator<<(std::ostream& os, const Result& r) { return os << "exit " << r.code << ":\n" << r.output; }
-
-// Runs a shell command, stdout and stderr together.
-Result sh(const std::string& cmd) {
-  Result r;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int st = ::pclose(p);
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  return r;
-}
+using dragdem::testing::quote;
+using dragdem::testing::slurp;
+using dragdem::testing::spit;
+using Result = dragdem::testing::CommandResult;
+using dragdem::testing::shell;
 
 Result sweep(const fs::path& file, const std::string& extra = "") {
-  return sh(quote(kCli.string()) + " sweep " + quote(file.string()) + " " + extra);
+  return shell(quote(kCli.string()) + " sweep " + quote(file.string()) + " " + extra);
 }
 
 // A read-only view of a campaign database.
@@ -507,11 +476,11 @@ TEST_F(Sweep, SmokeRunsEveryCaseOnceAndAResumeRerunsNothing) {
     EXPECT_EQ(db.count("SELECT count(*) FROM results"), 4);
   }
   // The whole chain CI runs: the tables and the figures from this database.
-  const auto an = sh(quote(kCli.string()) + " analyze " + quote(db().string()) + " -o " + quote((out() / "analysis").string()));
+  const auto an = shell(quote(kCli.string()) + " analyze " + quote(db().string()) + " -o " + quote((out() / "analysis").string()));
   EXPECT_EQ(an.code, 0) << an;
   EXPECT_TRUE(fs::exists(out() / "analysis" / "report.md"));
   EXPECT_TRUE(fs::exists(out() / "analysis" / "table1.csv"));
-  const auto pl = sh(quote(kCli.string()) + " plot " + quote(db().string()) + " -o " + quote((out() / "figures").string()));
+  const auto pl = shell(quote(kCli.string()) + " plot " + quote(db().string()) + " -o " + quote((out() / "figures").string()));
   EXPECT_EQ(pl.code, 0) << pl;
   std::size_t pngs = 0;
   if (fs::exists(out() / "figures"))
@@ -716,7 +685,7 @@ TEST_F(Sweep, AnInterruptedCaseContinuesFromItsCheckpointAsIfNeverStopped) {
   ASSERT_GE(resumed.size(), 1u) << "no case continued from its checkpoint";
   const fs::path run = out() / resumed.front().at("dir");
   const fs::path straight = dir / "straight";
-  const auto s = sh(quote(kCli.string()) + " run " + quote((run / "case.toml").string()) + " -o " +
+  const auto s = shell(quote(kCli.string()) + " run " + quote((run / "case.toml").string()) + " -o " +
                     quote(straight.string()) + " -q -j 1");
   ASSERT_EQ(s.code, 0) << s;
   EXPECT_EQ(slurp(run / "series.csv"), slurp(straight / "series.csv"));

@@ -27,6 +27,7 @@
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
 
+#include "../support/command.hpp"
 #include "../support/text.hpp"
 
 namespace fs = std::filesystem;
@@ -38,23 +39,12 @@ namespace {
 const fs::path kFixtures = DRAGDEM_FIXTURES;
 const fs::path kExamples = DRAGDEM_EXAMPLES;
 
-struct Result {
-  int code = -1;         // exit status
-  bool crashed = false;  // killed by a signal (or timed out)
-  std::string output;    // stdout and stderr together
-};
-
-std::ostream& operator<<(std::ostream& os, const Result& r) {
-  return os << "exit " << r.code << (r.crashed ? " (crashed or timed out)" : "") << ", output:\n" << r.output;
-}
-
+using Result = dragdem::testing::CommandResult;
 using dragdem::testing::quote;
 using dragdem::testing::slurp;
 
 void spit(const fs::path& p, const std::string& bytes) {
-  std::ofstream out(p, std::ios::binary);
-  out << bytes;
-  ASSERT_TRUE(out.good()) << "cannot write " << p;
+  ASSERT_TRUE(dragdem::testing::spit(p, bytes)) << "cannot write " << p;
 }
 
 // Any failing exit code but the simulation's (2), without a crash: for
@@ -139,23 +129,7 @@ class Cli : public ::testing::Test {
   // Runs dragdem with `args` in `work`; stdout and stderr go to a file
   // outside `work` so that they do not count as litter.
   Result cli(const std::vector<std::string>& args) const {
-    std::string cmd = "cd " + quote(work.string()) + " && exec timeout -k 5 300 " + quote(DRAGDEM_CLI);
-    for (const auto& a : args) cmd.append(1, ' ').append(quote(a));
-    const fs::path out = root_ / "output.txt";
-    cmd += " >" + quote(out.string()) + " 2>&1 </dev/null";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.output = slurp(out);
-    if (status == -1) {
-      r.crashed = true;
-    } else if (WIFSIGNALED(status)) {
-      r.crashed = true;
-      r.code = 128 + WTERMSIG(status);
-    } else {
-      r.code = WEXITSTATUS(status);
-      r.crashed = r.code >= 124;  // timeout's codes, and 128 + signal
-    }
-    return r;
+    return dragdem::testing::run_in(work, DRAGDEM_CLI, args, root_ / "output.txt", 300);
   }
 
   fs::path put(const std::string& name, const std::string& bytes) const {

@@ -24,6 +24,7 @@
 
 #include "nlohmann/json.hpp"
 
+#include "../support/command.hpp"
 #include "../support/text.hpp"
 
 namespace fs = std::filesystem;
@@ -99,7 +100,7 @@ class NumericKeys : public ::testing::Test {
     cmd += " >" + quote((work_ / "output.txt").string()) + " 2>&1 </dev/null";
     const int status = std::system(cmd.c_str());
     Outcome o;
-    o.code = WIFSIGNALED(status) ? 128 + WTERMSIG(status) : WEXITSTATUS(status);
+    o.code = dragdem::testing::decode_status(status).code;
     o.output = slurp(work_ / "output.txt");
     if (fs::exists(out / "summary.json")) o.summary = nlohmann::json::parse(slurp(out / "summary.json"));
     return o;

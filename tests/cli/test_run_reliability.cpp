@@ -35,6 +35,7 @@
 
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
+#include "../support/text.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -42,16 +43,10 @@ using ::testing::Not;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using dragdem::testing::slurp;
 
 void spit(const fs::path& p, const std::string& bytes) {
-  std::ofstream out(p, std::ios::binary);
-  out << bytes;
+  ASSERT_TRUE(dragdem::testing::spit(p, bytes)) << "cannot write " << p;
 }
 
 struct Result {

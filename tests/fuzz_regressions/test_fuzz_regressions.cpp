@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "oracles.hpp"
+#include "../support/text.hpp"
 
 namespace {
 
@@ -35,12 +36,7 @@ std::vector<fs::path> kept_inputs() {
   return out;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using dragdem::testing::slurp;
 
 class FuzzRegression : public ::testing::TestWithParam<fs::path> {};
 

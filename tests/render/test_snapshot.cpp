@@ -27,6 +27,7 @@
 #include "render/snapshot.hpp"
 #include "report/report.hpp"
 
+#include "../support/command.hpp"
 #include "../support/text.hpp"
 
 namespace fs = std::filesystem;
@@ -35,15 +36,7 @@ using namespace dragdem;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-std::ostream& operator<<(std::ostream& os, const Result& r) {
-  return os << "exit " << r.code << ", output:\n" << r.output;
-}
-
+using Result = dragdem::testing::CommandResult;
 using dragdem::testing::quote;
 using dragdem::testing::slurp;
 
@@ -110,15 +103,7 @@ class Snapshot : public ::testing::Test {
 
   // Runs dragdem with `args` in the suite's directory.
   static Result cli(const std::vector<std::string>& args) {
-    std::string cmd = "cd " + quote(root_.string()) + " && exec timeout -k 5 120 " + quote(DRAGDEM_CLI);
-    for (const auto& a : args) cmd.append(1, ' ').append(quote(a));
-    const fs::path out = root_ / "output.txt";
-    cmd += " >" + quote(out.string()) + " 2>&1 </dev/null";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.output = slurp(out);
-    r.code = status == -1 || !WIFEXITED(status) ? -1 : WEXITSTATUS(status);
-    return r;
+    return dragdem::testing::run_in(root_, DRAGDEM_CLI, args, root_ / "output.txt", 120);
   }
   static fs::path run_dir() { return root_ / "run"; }
   static fs::path root() { return root_; }

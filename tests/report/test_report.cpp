@@ -23,6 +23,7 @@
 #include "core/error.hpp"
 #include "report/campaign_data.hpp"
 #include "report/report.hpp"
+#include "../support/text.hpp"
 
 namespace dragdem::report {
 namespace {
@@ -281,12 +282,7 @@ Csv read_csv(const fs::path& p) {
   return c;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using dragdem::testing::slurp;
 
 // ---------------------------------------------------------------- fixture: one analyze, one plot
 

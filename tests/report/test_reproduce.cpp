@@ -23,6 +23,7 @@
 #include "core/error.hpp"
 #include "report/paper_reference.hpp"
 #include "report/report.hpp"
+#include "../support/text.hpp"
 
 #ifndef DRAGDEM_PAPER_TEX
 #define DRAGDEM_PAPER_TEX ""
@@ -139,12 +140,7 @@ name = "synthetic-repro"'),('campaign_file','/nowhere/synthetic.toml'),('replica
   sqlite3_close(db);
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using dragdem::testing::slurp;
 
 fs::path temp_dir() {
   std::string pattern = (fs::temp_directory_path() / "dragdem-repro-XXXXXX").string();

@@ -1,6 +1,6 @@
 #pragma once
-// Small text helpers the command-line tests share: a shell-quoted argument
-// and a whole file read into a string ("" when it cannot be read).
+// Small text helpers the tests share: a shell-quoted argument, a whole file
+// read into a string ("" when it cannot be read) and one written from one.
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -19,6 +19,13 @@ inline std::string slurp(const std::filesystem::path& p) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// Writes `bytes` to `p`, replacing it; false when it could not.
+inline bool spit(const std::filesystem::path& p, const std::string& bytes) {
+  std::ofstream out(p, std::ios::binary);
+  out << bytes;
+  return out.good();
 }
 
 }  // namespace dragdem::testing
