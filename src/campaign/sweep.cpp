@@ -1,6 +1,7 @@
 // dragdem sweep: run (or resume) a campaign. One event loop in the parent
-// starts `dragdem prepare` for each bed that is not cached yet, then
-// `dragdem run` for each pending case, up to `jobs` children at once, and
+// starts `dragdem run` for each pending case, and `dragdem prepare` for a
+// bed that is not cached yet just before its first case, up to `jobs`
+// children at once, and
 // records every state change in the database in one transaction. Killing
 // the sweep at any point loses at most the cases that were running: they
 // are found 'running' at the next start and run again.
@@ -759,23 +760,24 @@ void Sweep::handle_signals() {
   }
 }
 
-// Beds first, then the most expensive case whose bed is ready. `next`:
-// queue_ before this index has been launched or failed.
+// Down the queue (the most expensive case first): the first pending case
+// whose bed is ready runs; a missing bed on the way is prepared first. Beds
+// come just before the cases that need them, so cases start at once and a
+// sweep stopped early has poured no bed it did not use (beds are not kept
+// in the repository; a fresh clone pours them again). `next`: queue_ before
+// this index has been launched or failed.
 void Sweep::launch_ready(std::size_t& next) {
   while (!stopping_ && static_cast<int>(running_.size()) < jobs_) {
     bool launched = false;
-    for (std::size_t b = 0; b < beds_.size() && !launched; ++b)
-      if (beds_[b].state == BedState::Missing) {
-        launch_prepare(b);
-        launched = true;
-      }
     while (next < queue_.size() && status_[queue_[next]] != CaseStatus::Pending) ++next;
     for (std::size_t q = next; q < queue_.size() && !launched; ++q) {
       const std::size_t i = queue_[q];
       if (status_[i] != CaseStatus::Pending) continue;
-      if (bed_of_[i] >= 0 && beds_[static_cast<std::size_t>(bed_of_[i])].state != BedState::Ready) continue;
-      launch_case(i);
-      launched = true;
+      const int b = bed_of_[i];
+      const BedState bed = b < 0 ? BedState::Ready : beds_[static_cast<std::size_t>(b)].state;
+      if (bed == BedState::Missing) launch_prepare(static_cast<std::size_t>(b));
+      else if (bed == BedState::Ready) launch_case(i);
+      launched = bed == BedState::Missing || bed == BedState::Ready;
     }
     if (!launched) break;
   }

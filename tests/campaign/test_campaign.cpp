@@ -519,6 +519,22 @@ TEST_F(Sweep, SmokeRunsEveryCaseOnceAndAResumeRerunsNothing) {
   expect_complete(out(), 4);
 }
 
+// With one job the order is plain: the first bed, its first case, and only
+// then the second bed. A sweep stopped after its first case has poured one
+// bed, not every bed of the campaign.
+TEST_F(Sweep, EachBedIsPreparedJustBeforeItsFirstCase) {
+  const auto r = sweep(smoke(), "-j 1");
+  ASSERT_EQ(r.code, 0) << r;
+  const auto first_bed = r.output.find("preparing bed");
+  ASSERT_NE(first_bed, std::string::npos) << r;
+  const auto first_done = r.output.find("[sweep] done ", first_bed);
+  ASSERT_NE(first_done, std::string::npos) << r;
+  const auto second_bed = r.output.find("preparing bed", first_bed + 1);
+  ASSERT_NE(second_bed, std::string::npos) << r;
+  EXPECT_LT(first_done, second_bed) << r;
+  expect_complete(out(), 4);
+}
+
 // Polls the database until a case is running (its child started), or gives up.
 bool wait_for_running(const fs::path& db, pid_t sweep, double timeout) {
   const auto t0 = std::chrono::steady_clock::now();
