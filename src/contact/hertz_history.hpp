@@ -62,9 +62,39 @@ class HertzHistory {
   // projects the history.
   PairForce evaluate(const PairInput& in, double rsq, Shear& s, bool update_history) const {
     const double r = std::sqrt(rsq);
-    const double rinv = 1.0 / r;
-    const double rsqinv = 1.0 / rsq;
     const double radsum = in.radi + in.radj;
+    const double overlap = radsum - r;
+    const Geometry g{r, 1.0 / r, 1.0 / rsq, overlap, std::sqrt(overlap * in.radi * in.radj / radsum)};
+    return evaluate_geometry(in, g, s, update_history);
+  }
+
+  // A grain against a smooth non-mobile surface (an exact intruder outline): the same law, with
+  // the grain's view of the contact given directly. n is the unit outward normal of the surface
+  // at the closest point (from the surface towards the grain), overlap = grain radius - signed
+  // distance of the grain's centre, and r_eff the Hertz radius: the grain radius on a flat face,
+  // r R / (r + R) on a surface of curvature radius R. vr = v_grain - v_surface; the surface does
+  // not spin. The returned force acts on the grain, tor as in evaluate().
+  PairForce evaluate_surface(double nx, double ny, double overlap, double r_eff, double vrx, double vry,
+                             double radi, double wi, double meff, Shear& s, bool update_history) const {
+    // del = n at unit distance: every del / r and del / r^2 of the law becomes n, so the
+    // normal force is k_n overlap n sqrt(overlap r_eff) exactly as for a disk pair.
+    const PairInput in{nx, ny, vrx, vry, radi, 0.0, wi, 0.0, meff};
+    const Geometry g{1.0, 1.0, 1.0, overlap, std::sqrt(overlap * r_eff)};
+    return evaluate_geometry(in, g, s, update_history);
+  }
+
+ private:
+  // The contact's geometry: |del|, its inverse and inverse square, the overlap and the Hertz
+  // factor sqrt(overlap R_eff).
+  struct Geometry {
+    double r, rinv, rsqinv, overlap, polyhertz;
+  };
+
+  // The law proper, shared by disk pairs and surfaces, in LAMMPS's order of operations.
+  PairForce evaluate_geometry(const PairInput& in, const Geometry& g, Shear& s, bool update_history) const {
+    const double r = g.r;
+    const double rinv = g.rinv;
+    const double rsqinv = g.rsqinv;
 
     const double vnnr = in.vrx * in.delx + in.vry * in.dely;
     const double vt1 = in.vrx - in.delx * vnnr * rsqinv;
@@ -72,8 +102,8 @@ class HertzHistory {
     const double wr3 = (in.radi * in.wi + in.radj * in.wj) * rinv;
 
     const double damp = in.meff * p_.gamma_n * vnnr * rsqinv;
-    double ccel = p_.kn * (radsum - r) * rinv - damp;
-    const double polyhertz = std::sqrt((radsum - r) * in.radi * in.radj / radsum);
+    double ccel = p_.kn * g.overlap * rinv - damp;
+    const double polyhertz = g.polyhertz;
     ccel *= polyhertz;
     if (p_.limit_damping && ccel < 0.0) ccel = 0.0;
 
@@ -118,7 +148,6 @@ class HertzHistory {
     return out;
   }
 
- private:
   ContactParams p_;
   double dt_;
 };

@@ -38,6 +38,20 @@ void validate(const EngineParams& p) {
     throw Error("kt, gamma_n, gamma_t and mu must be >= 0");
 }
 
+// The exact body, centred on the store's one intruder disk (its anchor).
+std::unique_ptr<ExactBody> make_body(const Particles& ps, const EngineParams& p) {
+  if (!p.exact_body) return nullptr;
+  std::vector<std::uint32_t> anchors;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps.role[i] == Role::Intruder) anchors.push_back(ps.id[i]);
+  if (anchors.size() != 1)
+    throw Error(fmt::format("an exact intruder surface needs exactly one intruder disk (its anchor) in the scene, "
+                            "found {}; a bed prepared with intruder.surface = \"particles\" cannot be run with "
+                            "\"exact\"",
+                            anchors.size()));
+  return std::make_unique<ExactBody>(*p.exact_body, anchors[0], ps.size());
+}
+
 }  // namespace
 
 Engine::Engine(Particles particles, EngineParams params)
@@ -48,7 +62,8 @@ Engine::Engine(Particles particles, EngineParams params)
       builder_(grid_params(ps_, params_)),
       simd_(params_.simd && contact::entry_kernel_available()),
       state_(simd_ ? ps_.size() : 0),
-      kinematic_(integrate::kinematic_slots(ps_)) {}
+      kinematic_(integrate::kinematic_slots(ps_)),
+      body_(make_body(ps_, params_)) {}
 
 void Engine::setup(bool update_history) {
   rebuild();
@@ -65,10 +80,16 @@ void Engine::resume(std::vector<double> x_build, std::vector<double> y_build,
   std::swap(ps_.x, x_build);
   std::swap(ps_.y, y_build);
   builder_.build(ps_, list_);
+  if (body_) body_->find_candidates(ps_, builder_, params_.skin, params_.box_width);
   std::swap(ps_.x, x_build);
   std::swap(ps_.y, y_build);
   x_build_ = std::move(x_build);
   y_build_ = std::move(y_build);
+  if (body_) {
+    // The body's contacts are not list entries: they go to the body, the rest to the list.
+    body_->restore(contacts);
+    std::erase_if(contacts, [&](const neighbor::HistoryCarry::Saved& c) { return body_->owns(c); });
+  }
   carry_.set_saved(std::move(contacts));
   if (carry_.missing(ps_, list_) > 0) {
     // Saved with a larger skin (a bed poured with another time.skin): some
@@ -183,6 +204,7 @@ void Engine::rebuild() {
   std::swap(list_, old_list_);
   builder_.build(ps_, list_);
   if (built_) neighbor::carry_contacts(old_list_, new_slot_, list_);
+  if (body_) body_->find_candidates(ps_, builder_, params_.skin, params_.box_width);
   kicks_.update(ps_, verlet_);
   x_build_ = ps_.x;
   y_build_ = ps_.y;
@@ -258,13 +280,37 @@ void Engine::force_pass(bool update_history, bool final_kick) {
 #pragma omp barrier
 #pragma omp master
     t_pair = Clock::now();
-    gather_rows(g_lo, g_hi, final_kick);
+    // With an exact body the second half kick waits for its contacts (body_pass).
+    gather_rows(g_lo, g_hi, final_kick && !body_);
   }
   packed_ = false;
   profile_.pair += std::chrono::duration<double>(t_pair - t0).count();
   profile_.gather += seconds_since(t_pair);
   overlap_exceeded_ = exceeded;
   if (overlap_exceeded_) report_overlap();
+  if (body_) body_pass(update_history, final_kick);
+}
+
+void Engine::body_pass(bool update_history, bool final_kick) {
+  const auto t0 = Clock::now();
+  const auto worst = body_->apply(ps_, law_, params_.box_width, update_history, params_.max_overlap_fraction);
+  if (worst) {
+    const std::uint32_t i = *worst;
+    double overlap = 0;
+    for (const auto& c : body_->contacts())
+      if (c.slot == i) overlap = c.overlap;
+    throw SimulationError(
+        fmt::format("step {}: grain {} overlaps the exact intruder by {:.3g} of its radius (limit {}); the time step "
+                    "dt = {} is too large for the impact speeds here: use a smaller dt (e.g. half) or a larger "
+                    "[time] contact_steps",
+                    step_, ps_.id[i], overlap / ps_.radius[i], params_.max_overlap_fraction, params_.dt),
+        {ps_.id[i], body_->anchor_id()});
+  }
+  // The body's forces came after gravity (gather_rows): the second half kick of every grain now.
+  if (final_kick)
+    for (std::size_t i = 0; i < ps_.size(); ++i)
+      if (is_mobile(ps_.role[i])) integrate::half_kick(ps_, kicks_, i);
+  profile_.pair += seconds_since(t0);
 }
 
 namespace {
@@ -423,7 +469,10 @@ void Engine::report_overlap() const {
 std::vector<neighbor::HistoryCarry::Saved> Engine::contacts() const {
   neighbor::HistoryCarry c;
   c.save(ps_, list_);
-  return c.saved();
+  if (!body_) return c.saved();
+  auto all = c.saved();
+  for (const auto& b : body_->saved()) all.push_back(b);
+  return all;
 }
 
 double Engine::kinetic_energy() const {

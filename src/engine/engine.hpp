@@ -7,13 +7,17 @@
 // wall, intruder) and what is measured live in the layers above.
 #include <chrono>
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "body/exact_outline.hpp"
 #include "contact/entry_kernel.hpp"
 #include "contact/hertz_batch.hpp"
 #include "contact/hertz_history.hpp"
 #include "core/particles.hpp"
+#include "engine/exact_body.hpp"
 #include "integrate/velocity_verlet.hpp"
 #include "neighbor/verlet_list.hpp"
 
@@ -34,6 +38,9 @@ struct EngineParams {
   double max_overlap_fraction = 0.1;
   double y_floor = -2.0;
   double y_ceiling = 1e4;
+  // The `exact` intruder surface: grains touch this outline, centred on the one intruder disk
+  // of the store (its anchor, engine/exact_body.hpp). Unset: every contact is disk-disk.
+  std::optional<body::ExactOutline> exact_body;
 };
 
 // Wall-clock seconds spent in each phase of the step.
@@ -77,6 +84,8 @@ class Engine {
   // The touching contacts keyed by stable ids (for checkpoints).
   std::vector<neighbor::HistoryCarry::Saved> contacts() const;
   double kinetic_energy() const;  // translational + rotational, mobile grains only
+  // The exact intruder, if EngineParams::exact_body was set (its contacts of the last force pass).
+  const ExactBody* exact_body() const { return body_.get(); }
 
 
  private:
@@ -95,6 +104,8 @@ class Engine {
   // cost (entries, touching contacts, reverse entries), set after a build.
   void balance(int threads);
   [[noreturn]] void report_overlap() const;
+  // The exact body's contacts after the pair pass, then (in a step) the second half kick.
+  void body_pass(bool update_history, bool final_kick);
 
   Particles ps_;
   EngineParams params_;
@@ -126,6 +137,7 @@ class Engine {
   int split_threads_ = 0;
   bool overlap_exceeded_ = false;
   bool built_ = false;
+  std::unique_ptr<ExactBody> body_;
   Profile profile_;
 };
 

@@ -48,6 +48,24 @@ std::size_t NeighborBuilder::cell_of(double x, double y) const {
   return cy * ncx_ + cx;
 }
 
+void NeighborBuilder::slots_in_box(double x0, double x1, double y0, double y1,
+                                   std::vector<std::uint32_t>& out) const {
+  if (ncx_ == 0 || cell_start_.empty()) return;
+  const auto nx = static_cast<std::ptrdiff_t>(ncx_);
+  const auto c0 = static_cast<std::ptrdiff_t>(std::floor(x0 / cell_w_));
+  const auto c1 = std::min(static_cast<std::ptrdiff_t>(std::floor(x1 / cell_w_)), c0 + nx - 1);  // each column once
+  // Rows outside the grid hold nothing but the clamped extremes, which cell_of() put in the edge rows.
+  const double top = static_cast<double>(ncy_ - 1);
+  const auto r0 = static_cast<std::size_t>(std::clamp(std::floor((y0 - ymin_) / cell_h_), 0.0, top));
+  const auto r1 = static_cast<std::size_t>(std::clamp(std::floor((y1 - ymin_) / cell_h_), 0.0, top));
+  for (std::size_t row = r0; row <= r1; ++row)
+    for (std::ptrdiff_t c = c0; c <= c1; ++c) {
+      const auto col = static_cast<std::size_t>(((c % nx) + nx) % nx);
+      const std::size_t cell = row * ncx_ + col;
+      for (std::uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) out.push_back(order_[k]);
+    }
+}
+
 const std::vector<std::uint32_t>& NeighborBuilder::cell_order(const Particles& ps) {
   make_grid(ps);
   const std::size_t n = ps.size(), ncells = ncx_ * ncy_;

@@ -56,6 +56,10 @@ class NeighborBuilder {
   // Fills `list` (offsets, partners, shifts, reverse index); history is left
   // zero for the caller to carry over.
   void build(const Particles& ps, VerletList& list);
+  // Appends to `out` the slots binned, at the last build(), in the cells that meet
+  // [x0, x1] x [y0, y1] (x periodic, so the range may leave [0, box_width)): the broad phase of
+  // a body that is not a disk, without a scan of every particle. Each slot appears once.
+  void slots_in_box(double x0, double x1, double y0, double y1, std::vector<std::uint32_t>& out) const;
 
  private:
   void make_grid(const Particles& ps);
