@@ -190,8 +190,9 @@ const std::vector<Field>& fields() {
     // [intruder]
     v.push_back(string("intruder", "shape", {"S1", "S2", "S3", "S4", "S5", "S6", "S7"}, false,
                        [](Config& c) -> std::string& { return c.intruder.shape; }));
-    v.push_back(string("intruder", "surface", {"particles"}, false, [](Config& c) -> std::string& { return c.intruder.surface; }));
+    v.push_back(string("intruder", "surface", {"particles", "exact"}, false, [](Config& c) -> std::string& { return c.intruder.surface; }));
     v.push_back(number("intruder", "surface_diameter", 0, kInf, true, [](Config& c) -> double& { return c.intruder.surface_diameter; }));
+    v.push_back(number("intruder", "corner_radius", 0, kInf, true, [](Config& c) -> double& { return c.intruder.corner_radius; }));
     v.push_back(optional_number("intruder", "length_x", 1e-6, kInf, [](Config& c) -> std::optional<double>& { return c.intruder.length_x; }));
     v.push_back(optional_number("intruder", "length_y", 1e-6, kInf, [](Config& c) -> std::optional<double>& { return c.intruder.length_y; }));
     v.push_back(number("intruder", "depth", 0, kInf, false, [](Config& c) -> double& { return c.intruder.depth; }));

@@ -44,8 +44,9 @@ struct BedSection {
 
 struct IntruderSection {
   std::string shape = "S3";
-  std::string surface = "particles";
-  double surface_diameter = 1.0;
+  std::string surface = "particles";        // "particles" (surface disks) | "exact" (the smooth outline)
+  double surface_diameter = 1.0;             // particles: the surface disks' diameter
+  double corner_radius = 0.05;               // exact: the polygons' corner radius (d)
   std::optional<double> length_x, length_y;  // override the shape's default size
   double depth = 12;                         // h: free surface to centre of mass
   std::optional<double> y;                   // absolute centre height instead of depth

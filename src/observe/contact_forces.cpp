@@ -4,6 +4,37 @@
 
 namespace dragdem::observe {
 
+namespace {
+
+// An exact body's contacts: j is the body (its anchor's id and centre, the image nearest the
+// grain), the contact point is on the outline and the normal from the grain into the body.
+void append_exact(const engine::ExactBody& body, const Particles& ps, double W, std::vector<ContactForce>& out) {
+  const std::uint32_t a = ps.index_of_id(body.anchor_id());
+  for (const auto& b : body.contacts()) {
+    ContactForce c;
+    c.id_i = ps.id[b.slot];
+    c.id_j = body.anchor_id();
+    c.xi = ps.x[b.slot];
+    c.yi = ps.y[b.slot];
+    double dx = ps.x[a] - c.xi;
+    dx -= W * std::round(dx / W);
+    c.xj = c.xi + dx;
+    c.yj = ps.y[a];
+    c.px = c.xj + b.point.x;
+    c.py = c.yj + b.point.y;
+    c.nx = -b.normal.x;
+    c.ny = -b.normal.y;
+    c.overlap = b.overlap;
+    c.fx = b.force.fx;
+    c.fy = b.force.fy;
+    c.fn = -(c.fx * c.nx + c.fy * c.ny);
+    c.ft = -c.fx * c.ny + c.fy * c.nx;
+    out.push_back(c);
+  }
+}
+
+}  // namespace
+
 std::vector<ContactForce> contact_forces(const engine::Engine& e) {
   const Particles& ps = e.particles();
   const auto& L = e.list();
@@ -31,6 +62,7 @@ std::vector<ContactForce> contact_forces(const engine::Engine& e) {
     c.ft = -c.fx * c.ny + c.fy * c.nx;
     out.push_back(c);
   }
+  if (const auto* body = e.exact_body()) append_exact(*body, ps, e.params().box_width, out);
   return out;
 }
 

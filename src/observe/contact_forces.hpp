@@ -13,7 +13,8 @@ namespace dragdem::observe {
 struct ContactForce {
   std::uint32_t id_i = 0, id_j = 0;  // stable particle ids; the force below acts on i
   double xi = 0, yi = 0;             // i's centre
-  double xj = 0, yj = 0;             // j's centre, the periodic image nearest i (x may leave the box)
+  double xj = 0, yj = 0;             // j's centre, the periodic image nearest i (x may leave the box);
+                                     // for an exact intruder, j is the body: its centre and anchor id
   double px = 0, py = 0;             // contact point: on the line of centres, mid-overlap
   double nx = 0, ny = 0;             // unit normal from i to j
   double fx = 0, fy = 0;             // force on i from j (on j: the negative)

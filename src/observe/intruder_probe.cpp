@@ -24,6 +24,26 @@ Vec2 IntruderProbe::centre(const engine::Engine& e) const {
   return {in_.centre.x + m.vx * delta, in_.centre.y + m.vy * delta};
 }
 
+void IntruderProbe::measure_exact(const engine::ExactBody& body, const Particles& ps, Sample& s,
+                                  ThetaHistogram& hist) {
+  // The force sums came with the anchor disk above; here the contacts, at most one per grain,
+  // each at its contact point on the outline.
+  for (const auto& c : body.contacts()) {
+    const std::uint32_t gid = ps.id[c.slot];
+    if (stamp_[gid] != sample_) {
+      stamp_[gid] = sample_;
+      ++s.contacts;
+    }
+    const double theta = std::atan2(c.point.y, c.point.x);
+    int b = static_cast<int>(std::floor((theta + std::numbers::pi) / (2 * std::numbers::pi) * bins_));
+    b = std::clamp(b, 0, bins_ - 1);
+    // c.force acts on the grain; the body feels its negative.
+    hist.drag[b] += c.force.fx;
+    hist.lift[b] += -c.force.fy;
+    hist.contacts[b] += 1;
+  }
+}
+
 Sample IntruderProbe::measure(const engine::Engine& e, ThetaHistogram& hist) {
   const Particles& ps = e.particles();
   const auto& L = e.list();
@@ -68,6 +88,7 @@ Sample IntruderProbe::measure(const engine::Engine& e, ThetaHistogram& hist) {
       visit(entry, owner, -1.0);
     }
   }
+  if (const auto* body = e.exact_body()) measure_exact(*body, ps, s, hist);
   ++hist.samples;
   s.drag = -fx;
   s.lift = fy;

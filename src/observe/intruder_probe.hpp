@@ -42,6 +42,8 @@ class IntruderProbe {
   const scene::Intruder& intruder() const { return in_; }
 
  private:
+  void measure_exact(const engine::ExactBody& body, const Particles& ps, Sample& s, ThetaHistogram& hist);
+
   scene::Intruder in_;
   int bins_;
   std::vector<std::uint32_t> stamp_;  // per grain id: last sample that counted it

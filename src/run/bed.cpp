@@ -38,6 +38,14 @@ body::ShapeSpec shape_of(const config::Config& c) {
   }
 }
 
+body::ExactOutline exact_outline_of(const config::Config& c) {
+  try {
+    return body::ExactOutline::of(shape_of(c), c.intruder.corner_radius, "intruder.corner_radius");
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", c.source, e.what()));
+  }
+}
+
 std::string bed_key(const config::Config& c) {
   // Every key that changes the poured bed, and nothing that does not.
   const auto& b = c.bed;
@@ -50,8 +58,11 @@ std::string bed_key(const config::Config& c) {
       m.contact.limit_damping, m.density, integrate::to_string(m.inertia), s.id, s.length_x, s.length_y,
       c.intruder.surface_diameter, c.intruder.depth, c.intruder.y.value_or(-1), c.intruder.x.value_or(-1), c.run.seed,
       c.time.dt, c.time.contact_steps);
+  // Exact bodies add their surface; particle-built beds keep the keys they always had.
+  const std::string keyed =
+      c.intruder.surface == "particles" ? text : fmt::format("{}|{}|{}", text, c.intruder.surface, c.intruder.corner_radius);
   std::uint64_t h = 0;
-  for (unsigned char ch : text) h = mix64(h ^ ch);
+  for (unsigned char ch : keyed) h = mix64(h ^ ch);
   return fmt::format("{:016x}", h);
 }
 
@@ -72,10 +83,16 @@ scene::BedParams bed_params(const config::Config& c) {
 scene::Placement placement(const config::Config& c) {
   scene::Placement pl;
   pl.shape = shape_of(c);
+  pl.surface = c.intruder.surface;
+  pl.corner_radius = c.intruder.corner_radius;
   pl.surface_diameter = c.intruder.surface_diameter;
   pl.x = c.intruder.x;
   pl.y = c.intruder.y;
   pl.depth = c.intruder.depth;
+  if (pl.surface == "exact") {
+    (void)exact_outline_of(c);  // refused here, it names its key
+    return pl;
+  }
   try {
     (void)body::build_surface_disks(pl.shape, pl.surface_diameter);  // refused here, it names its key
   } catch (const Error& e) {

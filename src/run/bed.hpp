@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "body/exact_outline.hpp"
 #include "body/shapes.hpp"
 #include "config/config.hpp"
 #include "io/checkpoint.hpp"
@@ -17,6 +18,9 @@ namespace dragdem::run {
 // The intruder's shape a configuration asks for (intruder.shape, resized by
 // intruder.length_x / length_y); Error names those keys when refused.
 body::ShapeSpec shape_of(const config::Config& c);
+// The exact outline of intruder.surface = "exact" (shape_of with intruder.corner_radius);
+// Error names the file and the key when refused.
+body::ExactOutline exact_outline_of(const config::Config& c);
 // The scene a configuration describes: the bed to pour and where the intruder goes.
 scene::BedParams bed_params(const config::Config& c);
 scene::Placement placement(const config::Config& c);

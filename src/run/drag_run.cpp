@@ -176,6 +176,13 @@ Drag start_fresh(config::Config c, const RunOptions& opt) {
   if (intruder.shape.id != "imported" && intruder.shape.id != shape_of(c).id)
     throw Error(fmt::format("bed '{}' was prepared for intruder {}, but intruder.shape = \"{}\"", d.origin,
                             intruder.shape.id, c.intruder.shape));
+  if (intruder.surface != c.intruder.surface)
+    throw Error(fmt::format("bed '{}' was prepared with intruder.surface = \"{}\", but this configuration asks for "
+                            "\"{}\"; prepare a bed for it (leave bed.file out to use the cache)",
+                            d.origin, intruder.surface, c.intruder.surface));
+  if (intruder.surface == "exact" && intruder.corner_radius != c.intruder.corner_radius)
+    throw Error(fmt::format("bed '{}' was settled around corners of radius {}, but intruder.corner_radius = {}",
+                            d.origin, intruder.corner_radius, c.intruder.corner_radius));
   // config.toml records what ran: the bed's own size, not the keys it overrides.
   if (bed.box_width != c.bed.width) {
     say(opt.quiet, fmt::format("[run] note: the bed is {} d wide; bed.width = {} is ignored", bed.box_width, c.bed.width));

@@ -53,6 +53,10 @@ LammpsExport plan_export(const config::Config& c, const io::Checkpoint& bed, con
   const double W = bed.box_width;
   if (ps.size() == 0) throw Error("export-lammps: the bed has no particles");
   if (!(W > 0)) throw Error(fmt::format("export-lammps: the bed's box width is {}", W));
+  if (bed.meta.contains("intruder") && bed.meta["intruder"].is_object() &&
+      bed.meta["intruder"].value("surface", std::string("particles")) == "exact")
+    throw Error("export-lammps: this bed's intruder has an exact surface (intruder.surface = \"exact\"), which LAMMPS's "
+                "granular pair styles cannot represent; export a bed prepared with intruder.surface = \"particles\"");
   const double v = c.intruder.velocity;
   const auto ts = config::choose_time_step(c, v + c.time.impact_margin);
   if (steps <= 0) {

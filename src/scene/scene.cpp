@@ -20,6 +20,9 @@ body::ShapeKind kind_from(const std::string& s) {
   throw Error("unknown shape kind '" + s + "' in checkpoint metadata");
 }
 
+// The radius of an exact body's anchor disk (see pour).
+constexpr double kAnchorRadius = 1e-3;
+
 void add_wall(Particles& ps, const BedParams& bed) {
   const auto n = std::max<long>(1, std::lround(bed.width / bed.wall_diameter));
   const double spacing = bed.width / static_cast<double>(n);
@@ -44,6 +47,11 @@ nlohmann::json to_json(const Intruder& in) {
   j["shape"] = {{"id", in.shape.id}, {"kind", kind_of(in.shape.kind)}, {"length_x", in.shape.length_x},
                 {"length_y", in.shape.length_y}, {"vertex_forward", in.shape.vertex_forward}};
   j["surface_diameter"] = in.surface_diameter;
+  // Only exact bodies say so: particle-built beds keep their metadata as before.
+  if (in.surface != "particles") {
+    j["surface"] = in.surface;
+    j["corner_radius"] = in.corner_radius;
+  }
   j["centre"] = {in.centre.x, in.centre.y};
   j["disk_ids"] = in.disk_ids;
   std::vector<double> off;
@@ -61,6 +69,10 @@ Intruder intruder_from_json(const nlohmann::json& j) {
   in.shape.length_y = s.at("length_y").get<double>();
   in.shape.vertex_forward = s.at("vertex_forward").get<bool>();
   in.surface_diameter = j.at("surface_diameter").get<double>();
+  in.surface = j.value("surface", std::string("particles"));
+  in.corner_radius = j.value("corner_radius", body::kDefaultCornerRadius);
+  if (in.surface != "particles" && in.surface != "exact")
+    throw Error("intruder metadata: surface = '" + in.surface + "', expected particles or exact");
   in.centre = {j.at("centre").at(0).get<double>(), j.at("centre").at(1).get<double>()};
   in.disk_ids = j.at("disk_ids").get<std::vector<std::uint32_t>>();
   const auto off = j.at("offsets").get<std::vector<double>>();
@@ -85,10 +97,19 @@ Scene pour(const BedParams& bed, const Placement& place) {
   const double shape_area = body::area(place.shape);
   sc.expected_surface = bed.wall_diameter + (grain_area + shape_area) / (bed.width * bed.packing_fraction);
 
-  const auto disks = body::build_surface_disks(place.shape, place.surface_diameter);
-  const auto env = body::envelope(disks);
+  const bool exact = place.surface == "exact";
+  body::SurfaceDisks disks;
+  body::Box2 env{};
+  if (exact) {
+    env = body::ExactOutline::of(place.shape, place.corner_radius).bounds();
+  } else {
+    disks = body::build_surface_disks(place.shape, place.surface_diameter);
+    env = body::envelope(disks);
+  }
   Intruder& in = sc.intruder;
   in.shape = place.shape;
+  in.surface = exact ? "exact" : "particles";
+  in.corner_radius = place.corner_radius;
   in.surface_diameter = place.surface_diameter;
   in.centre = {place.x.value_or(0.25 * bed.width), place.y.value_or(sc.expected_surface - place.depth)};
   const std::string where = place.y ? fmt::format("intruder.y = {}", *place.y)
@@ -108,6 +129,17 @@ Scene pour(const BedParams& bed, const Placement& place) {
     throw Error(fmt::format("the intruder is {:.3g} d long but the box is only bed.width = {} d wide: use a box at "
                             "least twice the intruder's length",
                             env.xmax - env.xmin, bed.width));
+  if (exact) {
+    // The body's anchor: a kinematic disk at the centre that carries the motion, the checkpoint
+    // and the force sums; too small to touch a grain (they stay outside the outline).
+    ParticleInit p;
+    p.x = in.centre.x;
+    p.y = in.centre.y;
+    p.radius = kAnchorRadius;
+    p.role = Role::Intruder;
+    in.disk_ids.push_back(sc.particles.add(p, bed.density));
+    in.offsets.push_back({0.0, 0.0});
+  }
   for (const auto& c : disks.centres) {
     ParticleInit p;
     p.x = in.centre.x + c.x;

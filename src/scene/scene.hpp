@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "body/exact_outline.hpp"
 #include "body/shapes.hpp"
 #include "core/particles.hpp"
 #include "core/vec2.hpp"
@@ -21,6 +22,10 @@ namespace dragdem::scene {
 // offsets from the centre of mass, which is where theta is measured from.
 struct Intruder {
   body::ShapeSpec shape;
+  // "particles": disk_ids are the surface disks. "exact": disk_ids holds one anchor disk at the
+  // centre (offset 0) and the body is the outline of body::ExactOutline::of(shape, corner_radius).
+  std::string surface = "particles";
+  double corner_radius = body::kDefaultCornerRadius;
   double surface_diameter = 1.0;
   Vec2 centre;  // at the start of the current motion (unwrapped x)
   std::vector<std::uint32_t> disk_ids;
@@ -42,6 +47,8 @@ struct BedParams {
 
 struct Placement {
   body::ShapeSpec shape;
+  std::string surface = "particles";  // or "exact"
+  double corner_radius = body::kDefaultCornerRadius;
   double surface_diameter = 1.0;
   std::optional<double> x;  // default: a quarter of the box width
   std::optional<double> y;  // absolute; default: expected surface - depth

@@ -249,7 +249,8 @@ TEST(CampaignParse, SmokeExpandsIntoItsCases) {
 }
 
 TEST(CampaignParse, EveryPresetIsValid) {
-  for (const char* f : {"smoke.toml", "quick.toml", "paper.toml", "study.toml", "replicas.toml", "finite-size.toml"}) {
+  for (const char* f : {"smoke.toml", "quick.toml", "paper.toml", "study.toml", "replicas.toml", "finite-size.toml",
+                        "surface.toml"}) {
     SCOPED_TRACE(f);
     campaign::Campaign cp;
     ASSERT_NO_THROW(cp = campaign::load_campaign(kExamples / f));
@@ -292,6 +293,23 @@ TEST(CampaignParse, TheStudyHasTheScaleAndCasesTheIssueAsks) {
   for (double v : {0.1, 0.5, 1.0, 2.0, 4.0, 8.0, 12.0, 16.0, 20.0}) EXPECT_TRUE(velocities.count(v)) << v;
   EXPECT_EQ(depths, (std::set<double>{15.0, 30.0, 45.0, 60.0}));
   EXPECT_EQ(depth_velocities, (std::set<double>{1.0, 5.0}));
+}
+
+// Issue 16's side-by-side study: S1, S3, S4, S6, S7 x mu = 0.1 x v = 0.5, 2, 12, each built of
+// particles and exact, at the study's scale.
+TEST(CampaignParse, TheSurfaceStudyPairsEveryCaseAcrossTheTwoSurfaces) {
+  const auto cp = campaign::load_campaign(kExamples / "surface.toml");
+  std::map<std::string, std::set<std::string>> by_surface;
+  for (const auto& c : cp.cases) {
+    EXPECT_EQ(c.config.bed.width, 100.0);
+    EXPECT_EQ(c.depth, 30.0);
+    EXPECT_EQ(c.mu, 0.1);
+    EXPECT_EQ(c.series, c.config.intruder.surface) << case_label(c);
+    by_surface[c.config.intruder.surface].insert(c.shape + " v=" + std::to_string(c.velocity));
+  }
+  ASSERT_EQ(by_surface.size(), 2u);
+  EXPECT_EQ(by_surface["exact"], by_surface["particles"]);
+  EXPECT_EQ(by_surface["exact"].size(), 15u);
 }
 
 TEST(CampaignParse, ReplicasGetTheirOwnSeedsAndBeds) {
