@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <numeric>
 
 #include "body/exact_outline.hpp"
 #include "contact/hertz_history.hpp"
@@ -15,6 +16,8 @@
 #include "engine/engine.hpp"
 #include "engine/exact_body.hpp"
 #include "neighbor/verlet_list.hpp"
+#include "observe/intruder_probe.hpp"
+#include "scene/scene.hpp"
 
 namespace {
 
@@ -70,6 +73,38 @@ TEST(ExactBody, GrainOnAFlatFaceReachesTheHertzEquilibriumOverlap) {
   EXPECT_NEAR(q.fy[a], -m, 1e-9 * m);
   ASSERT_EQ(e.exact_body()->contacts().size(), 1u);
   EXPECT_NEAR(e.exact_body()->contacts()[0].point.y, 5.0, 1e-12);
+}
+
+TEST(ExactBody, TheProbeReadsTheBodyForceAndBinsThetaAtTheContactPoint) {
+  // One grain resting on the top face, left of the centre: theta = 90 degrees is its bin.
+  Particles ps;
+  ps.add(anchor_at(20, 10), 1.0);
+  ps.add(grain_at(18.5, 15.0 + 0.5 - 1e-4), 1.0);
+  auto p = params(40, 1.0, 0.1);
+  p.exact_body = body::ExactOutline::of(body::default_shape("S1"), 0.05);
+  engine::Engine e(std::move(ps), p);
+  e.setup();
+  for (int k = 0; k < 40000; ++k) e.step();
+  scene::Intruder in;
+  in.shape = body::default_shape("S1");
+  in.surface = "exact";
+  in.centre = {20, 10};
+  in.disk_ids = {0};
+  in.offsets = {{0, 0}};
+  observe::IntruderProbe probe(in, e.particles().size(), 72);
+  observe::ThetaHistogram hist(72);
+  const observe::Sample s = probe.measure(e, hist);
+  const double m = kPi * 0.25;
+  EXPECT_EQ(s.contacts, 1);
+  EXPECT_NEAR(s.lift, -m, 1e-6 * m);  // the grain's weight pushes the body down
+  EXPECT_NEAR(s.drag, 0.0, 1e-9);
+  EXPECT_NEAR(s.torque, -(-1.5) * m, 1e-6);  // the weight at x = -1.5 turns the body counter-clockwise
+  // The contact point (-1.5, 5) on the top face: theta = 106.7 degrees, bin 57 of 72 (5 degrees
+  // each from -180); the grain's centre direction would give the same here, the face is flat.
+  const int bin = 57;
+  EXPECT_EQ(hist.contacts[bin], 1.0);
+  EXPECT_NEAR(hist.lift[bin], -m, 1e-6 * m);
+  EXPECT_EQ(std::accumulate(hist.contacts.begin(), hist.contacts.end(), 0.0), 1.0);
 }
 
 // The rebound speed ratio of a grain hitting a face head on, without gravity.
