@@ -299,8 +299,9 @@ TEST(CampaignParse, TheStudyHasTheScaleAndCasesTheIssueAsks) {
 // particles and exact, at the study's scale.
 TEST(CampaignParse, TheSurfaceStudyPairsEveryCaseAcrossTheTwoSurfaces) {
   const auto cp = campaign::load_campaign(kExamples / "surface.toml");
-  std::map<std::string, std::set<std::string>> by_surface;
+  std::map<std::string, std::set<std::string>> by_surface, beds;
   for (const auto& c : cp.cases) {
+    beds[c.config.intruder.surface].insert(c.bed_key);
     EXPECT_EQ(c.config.bed.width, 100.0);
     EXPECT_EQ(c.depth, 30.0);
     EXPECT_EQ(c.mu, 0.1);
@@ -310,6 +311,9 @@ TEST(CampaignParse, TheSurfaceStudyPairsEveryCaseAcrossTheTwoSurfaces) {
   ASSERT_EQ(by_surface.size(), 2u);
   EXPECT_EQ(by_surface["exact"], by_surface["particles"]);
   EXPECT_EQ(by_surface["exact"].size(), 15u);
+  // The grains settle around the body: the two surfaces never share a bed.
+  for (const auto& k : beds["exact"]) EXPECT_EQ(beds["particles"].count(k), 0u) << k;
+  EXPECT_EQ(beds["exact"].size(), 5u);
 }
 
 TEST(CampaignParse, ReplicasGetTheirOwnSeedsAndBeds) {
