@@ -226,6 +226,23 @@ TEST(ExactOutline, MeanCurvatureRampsOntoTheCorner) {
   }
 }
 
+TEST(ExactOutline, SamplesLieOnTheOutlineCounterClockwise) {
+  for (const auto& id : kIds) {
+    const ExactOutline o = ExactOutline::of(default_shape(id), 0.3);
+    const auto pts = o.sample(20);
+    ASSERT_GT(pts.size(), 100u) << id;
+    double area2 = 0, length = 0;
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      const Vec2 a = pts[k], b = pts[(k + 1) % pts.size()];
+      EXPECT_NEAR(o.signed_distance(a), 0.0, 1e-12) << id << " point " << k;
+      area2 += cross(a, b);
+      length += dragdem::norm(b - a);
+    }
+    EXPECT_GT(area2, 0.0) << id;
+    EXPECT_NEAR(length, o.perimeter(), 1e-3 * o.perimeter()) << id;
+  }
+}
+
 // ---- invalid geometry ----
 
 void expect_error(const std::function<void()>& f, const std::string& needle) {
