@@ -257,6 +257,11 @@ void Engine::force_pass(bool update_history, bool final_kick) {
   if (split_threads_ != threads) balance(threads);
   bool exceeded = false;
   const auto t0 = Clock::now();
+  // The exact body's contacts see the same positions and velocities as the pairs: evaluated
+  // before the pass (which zeroes the forces and, in a step, kicks), added after it.
+  const auto body_overlap = body_ ? body_->evaluate(ps_, law_, params_.box_width, update_history,
+                                                    params_.max_overlap_fraction)
+                                  : std::nullopt;
   auto t_pair = t0;
 #pragma omp parallel num_threads(threads) reduction(|| : exceeded)
   {
@@ -280,20 +285,18 @@ void Engine::force_pass(bool update_history, bool final_kick) {
 #pragma omp barrier
 #pragma omp master
     t_pair = Clock::now();
-    // With an exact body the second half kick waits for its contacts (body_pass).
-    gather_rows(g_lo, g_hi, final_kick && !body_);
+    gather_rows(g_lo, g_hi, final_kick);
   }
   packed_ = false;
   profile_.pair += std::chrono::duration<double>(t_pair - t0).count();
   profile_.gather += seconds_since(t_pair);
   overlap_exceeded_ = exceeded;
   if (overlap_exceeded_) report_overlap();
-  if (body_) body_pass(update_history, final_kick);
+  if (body_) body_pass(body_overlap, final_kick);
 }
 
-void Engine::body_pass(bool update_history, bool final_kick) {
+void Engine::body_pass(std::optional<std::uint32_t> worst, bool final_kick) {
   const auto t0 = Clock::now();
-  const auto worst = body_->apply(ps_, law_, params_.box_width, update_history, params_.max_overlap_fraction);
   if (worst) {
     const std::uint32_t i = *worst;
     double overlap = 0;
@@ -306,10 +309,17 @@ void Engine::body_pass(bool update_history, bool final_kick) {
                     step_, ps_.id[i], overlap / ps_.radius[i], params_.max_overlap_fraction, params_.dt),
         {ps_.id[i], body_->anchor_id()});
   }
-  // The body's forces came after gravity (gather_rows): the second half kick of every grain now.
+  body_->add_forces(ps_);
+  // The grains were kicked with their pair forces and gravity (gather_rows): the touching ones
+  // get the rest of their half kick from the body's force, so the cost stays with the contacts
+  // and the fused, parallel kick of every other grain is untouched.
   if (final_kick)
-    for (std::size_t i = 0; i < ps_.size(); ++i)
-      if (is_mobile(ps_.role[i])) integrate::half_kick(ps_, kicks_, i);
+    for (const auto& c : body_->contacts()) {
+      const std::uint32_t i = c.slot;
+      ps_.vx[i] += kicks_.dtfm[i] * c.force.fx;
+      ps_.vy[i] += kicks_.dtfm[i] * c.force.fy;
+      ps_.omega[i] += kicks_.dtirotate[i] * (-ps_.radius[i] * c.force.tor);
+    }
   profile_.pair += seconds_since(t0);
 }
 

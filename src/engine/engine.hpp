@@ -104,8 +104,9 @@ class Engine {
   // cost (entries, touching contacts, reverse entries), set after a build.
   void balance(int threads);
   [[noreturn]] void report_overlap() const;
-  // The exact body's contacts after the pair pass, then (in a step) the second half kick.
-  void body_pass(bool update_history, bool final_kick);
+  // The exact body's contacts (evaluated before the pair pass) added after it and gravity: the
+  // overlap guard, the forces, and in a step the touching grains' half kick by the body's force.
+  void body_pass(std::optional<std::uint32_t> worst, bool final_kick);
 
   Particles ps_;
   EngineParams params_;

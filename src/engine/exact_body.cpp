@@ -56,13 +56,12 @@ void ExactBody::find_candidates(const Particles& ps, const neighbor::NeighborBui
   std::sort(candidates_.begin(), candidates_.end());
 }
 
-std::optional<std::uint32_t> ExactBody::apply(Particles& ps, const contact::HertzHistory& law, double box_width,
-                                              bool update_history, double limit) {
+std::optional<std::uint32_t> ExactBody::evaluate(const Particles& ps, const contact::HertzHistory& law,
+                                                 double box_width, bool update_history, double limit) {
   const std::uint32_t a = ps.index_of_id(anchor_id_);
   const double cx = ps.x[a], cy = ps.y[a], vx = ps.vx[a], vy = ps.vy[a];
   contacts_.clear();
   std::optional<std::uint32_t> worst;
-  double fx = 0, fy = 0, tq = 0;
   for (const std::uint32_t i : candidates_) {
     const std::uint32_t id = ps.id[i];
     const SurfaceGrain g{{periodic_dx(ps.x[i] - cx, box_width), ps.y[i] - cy},
@@ -74,20 +73,28 @@ std::optional<std::uint32_t> ExactBody::apply(Particles& ps, const contact::Hert
       continue;
     }
     touch_[id] = 1;
+    contacts_.push_back({i, c.at.point, c.at.normal, c.overlap, c.force});
+    if (!(c.overlap <= limit * ps.radius[i]) && !worst) worst = i;
+  }
+  return worst;
+}
+
+void ExactBody::add_forces(Particles& ps) const {
+  double fx = 0, fy = 0, tq = 0;
+  for (const auto& c : contacts_) {
+    const std::uint32_t i = c.slot;
     ps.fx[i] += c.force.fx;
     ps.fy[i] += c.force.fy;
     ps.torque[i] -= ps.radius[i] * c.force.tor;
     fx -= c.force.fx;
     fy -= c.force.fy;
     // The grain pushes the body with -F at the contact point.
-    tq -= c.at.point.x * c.force.fy - c.at.point.y * c.force.fx;
-    contacts_.push_back({i, c.at.point, c.at.normal, c.overlap, c.force});
-    if (!(c.overlap <= limit * ps.radius[i]) && !worst) worst = i;
+    tq -= c.point.x * c.force.fy - c.point.y * c.force.fx;
   }
+  const std::uint32_t a = ps.index_of_id(anchor_id_);
   ps.fx[a] += fx;
   ps.fy[a] += fy;
   ps.torque[a] += tq;
-  return worst;
 }
 
 std::vector<neighbor::HistoryCarry::Saved> ExactBody::saved() const {

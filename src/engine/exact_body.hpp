@@ -72,11 +72,21 @@ class ExactBody {
   // moves more than skin / 2, so no other grain can reach the body.
   void find_candidates(const Particles& ps, const neighbor::NeighborBuilder& cells, double skin, double box_width);
 
-  // Adds every touching grain's force and torque to it, and their sum (force and torque about
-  // the centre) to the anchor disk, whose forces the pair pass has just set. Returns the slot of
-  // a grain overlapping by more than limit * its radius, if any.
+  // The contacts of the current positions and velocities (contacts()), histories updated;
+  // nothing is written to `ps`. Returns the slot of a grain overlapping by more than
+  // limit * its radius, if any.
+  std::optional<std::uint32_t> evaluate(const Particles& ps, const contact::HertzHistory& law, double box_width,
+                                        bool update_history, double limit);
+  // Adds every contact's force and torque to its grain, and their sum (force and torque about
+  // the centre) to the anchor disk, whose forces the pair pass has set.
+  void add_forces(Particles& ps) const;
+  // Both, for tests and tools.
   std::optional<std::uint32_t> apply(Particles& ps, const contact::HertzHistory& law, double box_width,
-                                     bool update_history, double limit);
+                                     bool update_history, double limit) {
+    const auto worst = evaluate(ps, law, box_width, update_history, limit);
+    add_forces(ps);
+    return worst;
+  }
 
   const std::vector<BodyContact>& contacts() const { return contacts_; }
   const std::vector<std::uint32_t>& candidates() const { return candidates_; }
