@@ -4,6 +4,7 @@
 // tangential history across that transition and on separation, and exact continuation from a
 // checkpoint.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,6 +13,7 @@
 
 #include "body/exact_outline.hpp"
 #include "contact/hertz_history.hpp"
+#include "core/parallel.hpp"
 #include "core/particles.hpp"
 #include "engine/engine.hpp"
 #include "engine/exact_body.hpp"
@@ -307,6 +309,43 @@ TEST(ExactBody, CheckpointContinuesBitIdentically) {
     EXPECT_EQ(ca[k].key, cb[k].key);
     EXPECT_EQ(ca[k].s.x, cb[k].s.x);
   }
+}
+
+// The final state of an exact-body drag through the falling bed, by stable id.
+std::vector<double> drag_state(int threads, bool simd) {
+  const int saved = omp_get_max_threads();
+  const std::size_t saved_min = parallel_min_particles();
+  omp_set_num_threads(threads);
+  parallel_min_particles() = 0;  // thread even this small system
+  auto p = params(16, 1.0, 0.5, 1e-4);
+  p.simd = simd;
+  p.exact_body = body::ExactOutline::of(body::with_size(body::default_shape("S1"), 4, 4), 0.2);
+  engine::Engine e(falling_bed(150), p);
+  e.setup();
+  e.set_intruder_velocity(2.0, 0.0);
+  double touching = 0;  // contact-steps with the body, so that the test knows it saw some
+  for (int k = 0; k < 20000; ++k) {
+    e.step();
+    touching += static_cast<double>(e.exact_body()->contacts().size());
+  }
+  omp_set_num_threads(saved);
+  parallel_min_particles() = saved_min;
+  std::vector<double> out;
+  const Particles& q = e.particles();
+  for (std::uint32_t id = 0; id < q.size(); ++id) {
+    const auto i = q.index_of_id(id);
+    out.insert(out.end(), {q.x[i], q.y[i], q.vx[i], q.vy[i], q.omega[i], q.fx[i], q.fy[i], q.torque[i]});
+  }
+  out.push_back(touching);
+  return out;
+}
+
+TEST(ExactBody, SameBitsForOneAndTwoThreadsAndBothPairPaths) {
+  const auto one = drag_state(1, true);
+  EXPECT_EQ(one, drag_state(2, true));
+  EXPECT_EQ(one, drag_state(2, false));
+  // The run does exercise the body: grains touched it for many steps.
+  EXPECT_GT(one.back(), 1000.0);
 }
 
 }  // namespace
