@@ -1,6 +1,7 @@
 // Drag runs with intruder.surface = "exact", end to end: through the library for every shape
-// (a tiny bed each), stopped and resumed byte for byte, through the `dragdem run` command, and
-// the refusals when a bed and a configuration disagree on the surface.
+// (a tiny bed each), stopped and resumed byte for byte, through the `dragdem run` and
+// `dragdem sweep` commands, and the refusals when a bed and a configuration disagree on the
+// surface.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -146,6 +147,42 @@ checkpoint_every = 0
   EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 1);
   EXPECT_NE(io::read_file(dir / "bad.txt").find("intruder.corner_radius = 2 is too large"), std::string::npos)
       << io::read_file(dir / "bad.txt");
+}
+
+TEST_F(ExactRun, ASweepRunsExactCases) {
+  const fs::path dir = kRoot / "sweep";
+  fs::create_directories(dir);
+  io::write_file_atomically(dir / "c.toml", R"([campaign]
+name = "exact-sweep"
+output = "out"
+jobs = 1
+threads_per_case = 1
+
+[base]
+bed.width = 20
+bed.grains = 250
+intruder.surface = "exact"
+intruder.length_x = 4
+intruder.length_y = 4
+intruder.travel = 1
+
+[[grid]]
+name = "velocity"
+shapes = ["S1", "S4"]
+mu = [0.1]
+velocities = [2.0]
+depths = [4.0]
+)");
+  const std::string cmd = "cd '" + dir.string() + "' && '" + DRAGDEM_CLI + "' sweep c.toml > log.txt 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << io::read_file(dir / "log.txt");
+  int done = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir / "out"))
+    if (e.path().filename() == "summary.json") {
+      EXPECT_NE(io::read_file(e.path()).find("\"status\": \"ok\""), std::string::npos) << e.path();
+      EXPECT_NE(io::read_file(e.path().parent_path() / "config.toml").find("surface = \"exact\""), std::string::npos);
+      ++done;
+    }
+  EXPECT_EQ(done, 2) << io::read_file(dir / "log.txt");
 }
 
 }  // namespace
