@@ -264,25 +264,34 @@ TEST(CampaignParse, TheStudyHasTheScaleAndCasesTheIssueAsks) {
   EXPECT_EQ(depth_velocities, (std::set<double>{1.0, 5.0}));
 }
 
-// Issue 16's side-by-side study: S1, S3, S4, S6, S7 x mu = 0.1 x v = 0.5, 2, 12, each built of
-// particles and exact, at the study's scale.
-TEST(CampaignParse, TheSurfaceStudyPairsEveryCaseAcrossTheTwoSurfaces) {
-  const auto cp = campaign::load_campaign(kExamples / "surface.toml");
-  std::map<std::string, std::set<std::string>> by_surface, beds;
-  for (const auto& c : cp.cases) {
-    beds[c.config.intruder.surface].insert(c.bed_key);
-    EXPECT_EQ(c.config.bed.width, 100.0);
-    EXPECT_EQ(c.depth, 30.0);
-    EXPECT_EQ(c.mu, 0.1);
-    EXPECT_EQ(c.series, c.config.intruder.surface) << case_label(c);
-    by_surface[c.config.intruder.surface].insert(c.shape + " v=" + std::to_string(c.velocity));
+// Issue 16's side-by-side study: S1, S3, S4, S6, S7 x mu = 0.1 x v = 0.5, 2, 12 with exact
+// outlines; the particle-built side is the study's own case, which must be the same
+// configuration but for the surface (tools/surface-compare checks it again on the databases).
+TEST(CampaignParse, EveryExactSurfaceCaseHasAStudyCaseThatDiffersOnlyInTheSurface) {
+  const auto surface = campaign::load_campaign(kExamples / "surface.toml");
+  const auto study = campaign::load_campaign(kExamples / "study.toml");
+  auto without_surface = [](const std::string& spec) {
+    std::string kept;
+    std::istringstream in(spec);
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("intruder.surface", 0) != 0 && line.rfind("intruder.corner_radius", 0) != 0) kept += line + "\n";
+    return kept;
+  };
+  std::map<std::string, std::string> study_spec;
+  for (const auto& c : study.cases)
+    if (c.series == "velocity") study_spec[c.shape + " v=" + std::to_string(c.velocity) + " mu=" + std::to_string(c.mu)] = c.spec;
+  std::set<std::string> beds, pairs;
+  for (const auto& c : surface.cases) {
+    EXPECT_EQ(c.config.intruder.surface, "exact") << case_label(c);
+    EXPECT_EQ(c.series, "exact") << case_label(c);
+    beds.insert(c.bed_key);
+    const std::string key = c.shape + " v=" + std::to_string(c.velocity) + " mu=" + std::to_string(c.mu);
+    pairs.insert(key);
+    ASSERT_TRUE(study_spec.count(key)) << key << " has no study case";
+    EXPECT_EQ(without_surface(c.spec), without_surface(study_spec[key])) << key;
   }
-  ASSERT_EQ(by_surface.size(), 2u);
-  EXPECT_EQ(by_surface["exact"], by_surface["particles"]);
-  EXPECT_EQ(by_surface["exact"].size(), 15u);
-  // The grains settle around the body: the two surfaces never share a bed.
-  for (const auto& k : beds["exact"]) EXPECT_EQ(beds["particles"].count(k), 0u) << k;
-  EXPECT_EQ(beds["exact"].size(), 5u);
+  EXPECT_EQ(pairs.size(), 15u);
+  EXPECT_EQ(beds.size(), 5u);  // one per shape; the grains settle around the body
 }
 
 TEST(CampaignParse, ReplicasGetTheirOwnSeedsAndBeds) {
