@@ -23,6 +23,8 @@
 #include "fmt/ranges.h"
 #include "io/checkpoint.hpp"
 #include "campaign/estimate.hpp"
+#include "campaign/slurm.hpp"
+#include "campaign/slurm_task.hpp"
 #include "campaign/sweep.hpp"
 #include "report/report.hpp"
 #include "config/time_step.hpp"
@@ -204,6 +206,9 @@ struct SweepCommand {
   campaign::SweepOptions opt;
   bool estimate = false;
   campaign::EstimateOptions est_opt;
+  bool slurm = false, status = false, collect = false;
+  campaign::SlurmOptions slurm_opt;
+  std::string run_case;
 
   void add(CLI::App& parent) {
     app = parent.add_subcommand("sweep", "run or resume a campaign of drag runs (a grid of shapes, frictions, "
@@ -215,8 +220,36 @@ struct SweepCommand {
     app->add_flag("--estimate", estimate,
                   "print what the campaign (what is left of it) will cost, in grain-steps and hours, and run nothing");
     app->add_option("--ns-per-grain-step", est_opt.ns_per_grain_step,
-                    "speed of one case on one thread for --estimate (default 45, measured on the reference bed)")
+                    "speed of one case on one thread for --estimate and --slurm's time limits (default 45, measured "
+                    "on the reference bed)")
         ->check(CLI::PositiveNumber);
+    add_slurm(app);
+  }
+
+  void add_slurm(CLI::App* a) {
+    const char* g = "Slurm (docs/campaigns.md, On a cluster)";
+    a->add_flag("--slurm", slurm, "submit the unfinished and failed cases as Slurm job arrays (one task per case, "
+                                  "the beds in a job before them) and print the job ids")->group(g);
+    a->add_option("--partition", slurm_opt.partition, "--slurm: sbatch --partition")->group(g);
+    a->add_option("--account", slurm_opt.account, "--slurm: sbatch --account")->group(g);
+    a->add_option("--time", slurm_opt.time, "--slurm: the longest time limit a task asks for (default 24:00:00); "
+                                            "longer cases checkpoint and requeue themselves")->group(g);
+    a->add_option("--cpus-per-task", slurm_opt.cpus_per_task, "--slurm: threads of each case (default: "
+                                                               "campaign.threads_per_case)")
+        ->check(CLI::Range(1, 1024))->group(g);
+    a->add_option("--extra", slurm_opt.extra, "--slurm: more sbatch options, e.g. '--qos=long --mem=4G'")->group(g);
+    a->add_option("--margin", slurm_opt.margin, "--slurm: the estimated run times this is the time limit (default 1.5)")
+        ->check(CLI::Range(1.0, 100.0))->group(g);
+    a->add_option("--signal-before", slurm_opt.signal_before, "--slurm: seconds before the time limit a task is "
+                                                               "warned to checkpoint (default: half the limit, at most 600)")
+        ->check(CLI::Range(1, 86400))->group(g);
+    a->add_option("--max-requeues", slurm_opt.max_requeues, "--slurm: a task requeues itself at most this often "
+                                                             "(default 100)")->check(CLI::Range(0, 100000))->group(g);
+    a->add_flag("--dry-run", slurm_opt.dry_run, "--slurm: write the scripts, submit nothing")->group(g);
+    a->add_flag("--collect", collect, "merge the Slurm tasks' results into the database")->group(g);
+    a->add_flag("--status", status, "--collect, then show every case: pending, queued, running, done, failed")->group(g);
+    // Run by the array tasks, not by hand.
+    a->add_option("--run-case", run_case, "run one case (a Slurm task)")->group("");
   }
 
   int act() {
@@ -227,7 +260,18 @@ struct SweepCommand {
       fmt::print("{}", os.str());
       return 0;
     }
+    if (status || collect) return campaign::collect_slurm(file, status);
     opt.program = fs::canonical("/proc/self/exe");
+    if (!run_case.empty())
+      return campaign::run_slurm_task(campaign::load_campaign(file), run_case, opt.jobs > 0 ? opt.jobs : 1, opt.program);
+    if (slurm) {
+      slurm_opt.program = opt.program;
+      slurm_opt.ns_per_grain_step = est_opt.ns_per_grain_step;
+      return campaign::submit_slurm(file, slurm_opt);
+    }
+    if (slurm_opt.dry_run || !slurm_opt.partition.empty() || !slurm_opt.account.empty() || !slurm_opt.time.empty() ||
+        !slurm_opt.extra.empty() || slurm_opt.cpus_per_task > 0)
+      throw Error("sweep: --partition, --account, --time, --cpus-per-task, --extra and --dry-run go with --slurm");
     return campaign::run_sweep(file, opt);
   }
 };

@@ -40,6 +40,8 @@ double hours(double grain_steps, double ns) { return grain_steps * ns * 1e-9 / 3
 
 }  // namespace
 
+double bed_grain_steps(const Case& c, const EstimateOptions& opt) { return bed_steps(c, opt) * c.config.bed.grains; }
+
 std::vector<std::string> done_case_dirs(const std::filesystem::path& db) {
   std::vector<std::string> dirs;
   if (!std::filesystem::exists(db)) return dirs;
@@ -67,7 +69,7 @@ CampaignCost estimate(const Campaign& cp, const std::vector<std::string>& done_d
     }
     // A bed already in the cache costs nothing.
     if (!c.bed_file.empty() && !fs::exists(c.bed_file) && beds.insert(c.bed_key).second)
-      t.bed_grain_steps += bed_steps(c, opt) * n;
+      t.bed_grain_steps += bed_grain_steps(c, opt);
   }
   t.beds = beds.size();
   return t;

@@ -30,6 +30,9 @@ struct CampaignCost {
 // already done (they cost nothing), empty for a fresh campaign.
 CampaignCost estimate(const Campaign& cp, const std::vector<std::string>& done_dirs, const EstimateOptions& opt);
 
+// The estimated grain-steps of pouring and settling the bed of a case.
+double bed_grain_steps(const Case& c, const EstimateOptions& opt);
+
 // The directories of the cases a campaign database records as done ({} when
 // there is no database yet).
 std::vector<std::string> done_case_dirs(const std::filesystem::path& db);

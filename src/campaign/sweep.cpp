@@ -25,6 +25,7 @@
 #include "campaign/campaign.hpp"
 #include "campaign/database.hpp"
 #include "campaign/process.hpp"
+#include "campaign/records.hpp"
 #include "core/error.hpp"
 #include "fmt/format.h"
 #include "io/atomic_file.hpp"
@@ -67,9 +68,6 @@ class SignalGuard {
   struct sigaction old_[3];
 };
 
-double epoch_now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 double mono_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -95,101 +93,6 @@ void remove_quietly(const fs::path& p) {
   fs::remove_all(p, ec);
 }
 
-// The numbers of a run's summary that the cases table keeps.
-struct SummaryNumbers {
-  std::optional<double> F_D, F_D_err, F_L, F_L_err, N, N_err, torque, torque_err, depth;
-  std::optional<std::int64_t> steady;
-  double wall = 0;
-};
-
-SummaryNumbers numbers_of(const json& s) {
-  SummaryNumbers n;
-  auto est = [&](const char* key, std::optional<double>& mean, std::optional<double>& err) {
-    if (!s.contains("means") || !s["means"].is_object() || !s["means"].contains(key)) return;
-    const auto& e = s["means"][key];
-    if (e.contains("mean") && e["mean"].is_number()) mean = e["mean"].get<double>();
-    if (e.contains("stderr") && e["stderr"].is_number()) err = e["stderr"].get<double>();
-  };
-  est("F_D", n.F_D, n.F_D_err);
-  est("F_L", n.F_L, n.F_L_err);
-  est("N", n.N, n.N_err);
-  est("torque", n.torque, n.torque_err);
-  if (s.contains("depth") && s["depth"].is_number()) n.depth = s["depth"].get<double>();
-  if (s.contains("steady_state") && s["steady_state"].is_object() && s["steady_state"].contains("reached"))
-    n.steady = s["steady_state"]["reached"].get<bool>() ? 1 : 0;
-  if (s.contains("wall_seconds") && s["wall_seconds"].is_number()) n.wall = s["wall_seconds"].get<double>();
-  return n;
-}
-
-// A finished run directory's summary, or nothing if it is not a complete, successful run.
-std::optional<std::pair<std::string, json>> read_summary(const fs::path& dir, std::string* why = nullptr) {
-  const fs::path f = dir / "summary.json";
-  try {
-    if (!fs::exists(f)) {
-      if (why) *why = fmt::format("{} is missing", f.string());
-      return std::nullopt;
-    }
-    std::string text = io::read_file(f);
-    json j = json::parse(text);
-    if (j.value("status", "") != "ok") {
-      if (why) *why = fmt::format("{} has status \"{}\"", f.string(), j.value("status", ""));
-      return std::nullopt;
-    }
-    return std::make_pair(std::move(text), std::move(j));
-  } catch (const std::exception& e) {
-    if (why) *why = fmt::format("cannot read {}: {}", f.string(), e.what());
-    return std::nullopt;
-  }
-}
-
-class Lock {
- public:
-  explicit Lock(const fs::path& file) {
-    fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (fd_ < 0) throw Error(fmt::format("cannot open the lock file '{}': {}", file.string(), std::strerror(errno)));
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      ::close(fd_);
-      throw Error(fmt::format("another `dragdem sweep` is running this campaign (it holds {}); wait for it, or stop "
-                              "it and run the same command again",
-                              file.string()));
-    }
-    const std::string pid = fmt::format("{}\n", ::getpid());
-    if (::ftruncate(fd_, 0) == 0) {
-      [[maybe_unused]] auto w = ::write(fd_, pid.data(), pid.size());
-    }
-  }
-  ~Lock() { ::close(fd_); }
-  Lock(const Lock&) = delete;
-  Lock& operator=(const Lock&) = delete;
-
- private:
-  int fd_ = -1;
-};
-
-struct Row {
-  std::int64_t id = 0;
-  std::string status, spec;  // status as the database writes it (messages quote it)
-};
-
-// A case's state; the database holds it as text (its CHECK names the four).
-enum class CaseStatus { Pending, Running, Done, Failed };
-
-const char* to_string(CaseStatus s) {
-  switch (s) {
-    case CaseStatus::Pending: return "pending";
-    case CaseStatus::Running: return "running";
-    case CaseStatus::Done: return "done";
-    case CaseStatus::Failed: return "failed";
-  }
-  return "?";
-}
-
-CaseStatus case_status(const std::string& text) {
-  for (auto s : {CaseStatus::Pending, CaseStatus::Running, CaseStatus::Done, CaseStatus::Failed})
-    if (text == to_string(s)) return s;
-  throw Error(fmt::format("internal: case status '{}' in the database", text));
-}
-
 class Sweep {
  public:
   Sweep(Campaign cp, const SweepOptions& opt) : cp_(std::move(cp)), opt_(opt) {}
@@ -210,7 +113,6 @@ class Sweep {
     fs::path log, partial;
   };
 
-  void check_compatible();
   void open_database();
   void recover();
   void plan();
@@ -221,7 +123,6 @@ class Sweep {
   void record_done(std::size_t i, const std::string& text, const json& summary, double started, double finished,
                    double wall, const char* event);
   void record_failed(std::size_t i, const std::string& error, double finished, double wall);
-  void update_results(std::size_t i);
   void event(std::optional<std::int64_t> case_id, const std::string& ev, const std::string& detail);
   void begin_stop(int sig, const std::string& why);
   void progress(bool force);
@@ -234,10 +135,7 @@ class Sweep {
   std::string where(std::size_t i) const { return case_label(cp_.cases[i]); }
   fs::path case_dir(std::size_t i) const { return cp_.output / cp_.cases[i].dir; }
   fs::path partial_dir(std::size_t i) const { return case_dir(i).string() + ".partial"; }
-  std::string case_toml(std::size_t i) const {
-    return fmt::format("# case {} of campaign {} ({}), written by dragdem sweep\n{}", case_label(cp_.cases[i]),
-                       cp_.name, cp_.file.string(), cp_.cases[i].config_toml);
-  }
+  std::string case_toml(std::size_t i) const { return campaign::case_toml(cp_, cp_.cases[i]); }
   bool resumable(std::size_t i) const;
   void say(const std::string& s) const {
     if (!opt_.quiet) {
@@ -250,7 +148,7 @@ class Sweep {
   SweepOptions opt_;
   int jobs_ = 1;
   std::unique_ptr<Database> db_;
-  std::unique_ptr<Lock> lock_;
+  std::unique_ptr<CampaignLock> lock_;
   std::map<std::string, Row> rows_;  // by dir, from the database at start
   std::vector<std::int64_t> ids_;    // database id of each case
   std::vector<CaseStatus> status_;   // of each case
@@ -266,77 +164,17 @@ class Sweep {
   double rate_wall_ = 0, rate_cost_ = 0;  // wall seconds and estimated grain-steps of finished cases
 };
 
-// The file's cases against the database's: a resume may add cases (a new
-// velocity, more replicas) but must not drop any, nor change what one runs.
-void Sweep::check_compatible() {
-  const fs::path file = cp_.database();
-  if (!fs::exists(file)) return;
-  Database db(file, false);
-  if (!db.has_table("cases")) return;  // created but never filled (killed at once): start afresh
-  auto st = db.prepare("SELECT id, dir, status, case_spec FROM cases");
-  while (st.step()) rows_[st.text(1)] = Row{st.integer(0), st.text(2), st.text(3)};
-  std::set<std::string> in_file;
-  for (const auto& c : cp_.cases) {
-    in_file.insert(c.dir);
-    auto it = rows_.find(c.dir);
-    if (it == rows_.end() || it->second.spec == c.spec) continue;
-    throw Error(fmt::format(
-        "{}: the campaign file no longer matches its database {}: case {} ({}) was set up differently: {}. Restore "
-        "the campaign file, or give the changed campaign its own campaign.output",
-        cp_.file.string(), file.string(), case_label(c), it->second.status, spec_difference(it->second.spec, c.spec)));
-  }
-  std::vector<std::string> gone;
-  for (const auto& [dir, row] : rows_)
-    if (!in_file.count(dir)) gone.push_back(fmt::format("{} ({})", dir, row.status));
-  if (!gone.empty())
-    throw Error(fmt::format("{}: the campaign file no longer matches its database {}: {} case{} of the database {} "
-                            "not in the file, e.g. {}. Restore the campaign file (a resume may add cases, not remove "
-                            "them), or give the changed campaign its own campaign.output",
-                            cp_.file.string(), file.string(), gone.size(), gone.size() == 1 ? "" : "s",
-                            gone.size() == 1 ? "is" : "are", gone.front()));
-}
-
 void Sweep::event(std::optional<std::int64_t> case_id, const std::string& ev, const std::string& detail) {
-  auto st = db_->prepare("INSERT INTO events(case_id, time, event, detail) VALUES(?, ?, ?, ?)");
-  if (case_id) st.bind(1, *case_id);
-  else st.bind_null(1);
-  st.bind(2, epoch_now()).bind(3, ev).bind(4, detail).run();
+  add_event(*db_, case_id, ev, detail);
 }
 
 void Sweep::open_database() {
   fs::create_directories(cp_.output);
-  lock_ = std::make_unique<Lock>(cp_.output / "campaign.lock");
+  lock_ = std::make_unique<CampaignLock>(cp_.output / "campaign.lock");
   db_ = std::make_unique<Database>(cp_.database(), true);
-  int added = 0;
-  db_->transaction([&] {
-    create_schema(*db_);
-    auto meta = db_->prepare("INSERT OR REPLACE INTO meta(key, value) VALUES(?, ?)");
-    auto put = [&](const std::string& k, const std::string& v) {
-      meta.reset();
-      meta.bind(1, k).bind(2, v).run();
-    };
-    put("campaign_toml", cp_.text);
-    put("name", cp_.name);
-    put("analysis", analysis_json(cp_.analysis));
-    put("campaign_file", fs::absolute(cp_.file).lexically_normal().string());
-    put("replicas", std::to_string(cp_.replicas));
-    put("schema_version", "1");
-    db_->exec(fmt::format("INSERT OR IGNORE INTO meta(key, value) VALUES('created', '{}')", iso_utc_now()));
-    auto ins = db_->prepare(
-        "INSERT INTO cases(series, shape, mu, velocity, depth, replica, status, dir, case_spec, bed_key, cost) "
-        "VALUES(?, ?, ?, ?, ?, ?, 'pending', ?, ?, ?, ?)");
-    for (const auto& c : cp_.cases) {
-      if (rows_.count(c.dir)) continue;
-      ins.reset();
-      ins.bind(1, c.series).bind(2, c.shape).bind(3, c.mu).bind(4, c.velocity).bind(5, c.depth).bind(6, c.replica);
-      ins.bind(7, c.dir).bind(8, c.spec).bind(9, c.bed_key).bind(10, c.cost).run();
-      ++added;
-    }
-  });
+  const int added = insert_cases(*db_, cp_, rows_);
   if (!rows_.empty() && added > 0) say(fmt::format("[sweep] {}: {} new cases added to the campaign", cp_.name, added));
-  rows_.clear();
-  auto st = db_->prepare("SELECT id, dir, status, case_spec FROM cases");
-  while (st.step()) rows_[st.text(1)] = Row{st.integer(0), st.text(2), st.text(3)};
+  rows_ = read_rows(*db_);
   ids_.resize(cp_.cases.size());
   status_.resize(cp_.cases.size());
   for (std::size_t i = 0; i < cp_.cases.size(); ++i) {
@@ -460,23 +298,7 @@ void Sweep::launch_prepare(std::size_t b) {
                   c.shape, c.mu, c.depth, c.config.run.seed, users, users == 1 ? "" : "s"));
 }
 
-// An interrupted case whose run left a checkpoint of this very case (its
-// case.toml resolves to the case's configuration): it
-// continues from there (dragdem run --resume, bit-identical to an
-// uninterrupted run) instead of starting again.
-bool Sweep::resumable(std::size_t i) const {
-  const fs::path partial = partial_dir(i);
-  std::error_code ec;
-  if (!fs::exists(partial / "checkpoint.ckpt", ec) || !fs::exists(partial / "case.toml", ec)) return false;
-  // The same case, read by this binary: a key added since fills in its
-  // default, so a newer dragdem still continues an older one's run.
-  try {
-    const auto c = config::parse_config(io::read_file(partial / "case.toml"), (partial / "case.toml").string());
-    return config::to_toml(c) == cp_.cases[i].config_toml;
-  } catch (const Error&) {
-    return false;
-  }
-}
+bool Sweep::resumable(std::size_t i) const { return campaign::resumable(cp_.cases[i], partial_dir(i)); }
 
 void Sweep::launch_case(std::size_t i) {
   const fs::path partial = partial_dir(i);
@@ -516,70 +338,10 @@ void Sweep::launch_case(std::size_t i) {
   running_.push_back(ch);
 }
 
-void Sweep::update_results(std::size_t i) {
-  const auto& c = cp_.cases[i];
-  auto st = db_->prepare(
-      "SELECT F_D, F_D_err, F_L, F_L_err, N, N_err, torque, torque_err, depth_achieved, steady FROM cases "
-      "WHERE series = ? AND shape = ? AND mu = ? AND velocity = ? AND depth = ? AND status = 'done'");
-  st.bind(1, c.series).bind(2, c.shape).bind(3, c.mu).bind(4, c.velocity).bind(5, c.depth);
-  std::vector<double> m[4], e[4];
-  double depth = 0;
-  int n = 0, ndepth = 0;
-  std::optional<std::int64_t> steady;
-  while (st.step()) {
-    ++n;
-    for (int k = 0; k < 4; ++k)
-      if (!st.is_null(2 * k)) {
-        m[k].push_back(st.real(2 * k));
-        e[k].push_back(st.is_null(2 * k + 1) ? 0.0 : st.real(2 * k + 1));
-      }
-    if (!st.is_null(8)) {
-      depth += st.real(8);
-      ++ndepth;
-    }
-    if (!st.is_null(9)) steady = steady ? std::min(*steady, st.integer(9)) : st.integer(9);
-  }
-  auto ins = db_->prepare(
-      "INSERT OR REPLACE INTO results(series, shape, mu, velocity, depth, replicas, replicas_done, F_D, F_D_err, F_L, "
-      "F_L_err, N, N_err, torque, torque_err, depth_achieved, steady) VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-      "?, ?, ?, ?)");
-  ins.bind(1, c.series).bind(2, c.shape).bind(3, c.mu).bind(4, c.velocity).bind(5, c.depth);
-  ins.bind(6, cp_.replicas).bind(7, n);
-  for (int k = 0; k < 4; ++k) {
-    if (m[k].empty()) {
-      ins.bind_null(8 + 2 * k).bind_null(9 + 2 * k);
-    } else {
-      const auto cb = combine_replicas(m[k], e[k]);
-      ins.bind(8 + 2 * k, cb.mean).bind(9 + 2 * k, cb.err);
-    }
-  }
-  if (ndepth) ins.bind(16, depth / ndepth);
-  else ins.bind_null(16);
-  if (steady) ins.bind(17, *steady);
-  else ins.bind_null(17);
-  ins.run();
-}
-
 void Sweep::record_done(std::size_t i, const std::string& text, const json& summary, double started, double finished,
                         double wall, const char* ev) {
-  const auto n = numbers_of(summary);
-  db_->transaction([&] {
-    auto st = db_->prepare(
-        "UPDATE cases SET status = 'done', error = NULL, started = ?, finished = ?, wall_seconds = ?, summary = ?, "
-        "F_D = ?, F_D_err = ?, F_L = ?, F_L_err = ?, N = ?, N_err = ?, torque = ?, torque_err = ?, "
-        "depth_achieved = ?, steady = ? WHERE id = ?");
-    st.bind(1, started).bind(2, finished).bind(3, wall).bind(4, text);
-    st.bind(5, n.F_D).bind(6, n.F_D_err).bind(7, n.F_L).bind(8, n.F_L_err).bind(9, n.N).bind(10, n.N_err);
-    st.bind(11, n.torque).bind(12, n.torque_err).bind(13, n.depth);
-    if (n.steady) st.bind(14, *n.steady);
-    else st.bind_null(14);
-    st.bind(15, ids_[i]).run();
-    event(ids_[i], ev, fmt::format("{:.3f} s", wall));
-    update_results(i);
-  });
-  // Fold the write-ahead log into the database file at once, so that the
-  // file alone (committed, copied) holds every finished case.
-  db_->exec("PRAGMA wal_checkpoint(PASSIVE)");
+  campaign::record_done(*db_, cp_, cp_.cases[i], ids_[i], text, summary, started, finished, wall, ev,
+                        fmt::format("{:.3f} s", wall));
   status_[i] = CaseStatus::Done;
   if (wall > 0 && cp_.cases[i].cost > 0) {
     rate_wall_ += wall;
@@ -588,15 +350,7 @@ void Sweep::record_done(std::size_t i, const std::string& text, const json& summ
 }
 
 void Sweep::record_failed(std::size_t i, const std::string& error, double finished, double wall) {
-  db_->transaction([&] {
-    db_->prepare("UPDATE cases SET status = 'failed', error = ?, finished = ?, wall_seconds = ? WHERE id = ?")
-        .bind(1, error)
-        .bind(2, finished)
-        .bind(3, wall)
-        .bind(4, ids_[i])
-        .run();
-    event(ids_[i], "failed", error.substr(0, 500));
-  });
+  campaign::record_failed(*db_, ids_[i], error, finished, wall);
   status_[i] = CaseStatus::Failed;
   ++failed_now_;
   fmt::print(stderr, "[sweep] FAILED {}: {}\n", where(i), error);
@@ -814,7 +568,7 @@ int Sweep::run() {
   if (cores <= 0) cores = 1;
   jobs_ = opt_.jobs > 0 ? opt_.jobs : cp_.jobs > 0 ? cp_.jobs : std::max(1, cores / cp_.threads_per_case);
 
-  check_compatible();  // before anything is written
+  rows_ = check_compatible(cp_);  // before anything is written
   SignalGuard guard;
   open_database();
   recover();

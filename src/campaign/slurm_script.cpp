@@ -1,0 +1,197 @@
+#include "campaign/slurm_script.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "campaign/estimate.hpp"
+#include "core/error.hpp"
+#include "fmt/format.h"
+
+namespace fs = std::filesystem;
+
+namespace dragdem::campaign {
+namespace {
+
+// Limits a task may get, in minutes: few distinct values, so few arrays.
+constexpr int kLadder[] = {10, 30, 60, 120, 240, 480, 720, 1440, 2880, 4320, 7200, 10080};
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+int cpus_of(const Campaign& cp, const SlurmOptions& opt) {
+  return opt.cpus_per_task > 0 ? opt.cpus_per_task : std::max(1, cp.threads_per_case);
+}
+
+int max_limit(const SlurmOptions& opt) {
+  return opt.time.empty() ? 24 * 3600 : parse_slurm_time(opt.time, "--time");
+}
+
+int warn_seconds(int limit, const SlurmOptions& opt) {
+  if (opt.signal_before > 0) return std::min(opt.signal_before, std::max(1, limit - 1));
+  return std::min(600, limit / 2);
+}
+
+// "--qos=long --mem 4G" -> one "#SBATCH" line per option (with its value words).
+std::vector<std::string> extra_lines(const std::string& extra) {
+  std::vector<std::string> lines;
+  std::istringstream in(extra);
+  std::string w;
+  while (in >> w) {
+    if (w.rfind("-", 0) == 0 || lines.empty()) lines.push_back(w);
+    else lines.back() += " " + w;
+  }
+  return lines;
+}
+
+std::string header(const Campaign& cp, const SlurmOptions& opt, const ArrayJob& job, int cpus, const std::string& tag) {
+  std::string h = "#!/bin/bash\n";
+  h += fmt::format("# dragdem campaign {} ({}): {} {}, written by `dragdem sweep --slurm`.\n", cp.name,
+                   cp.file.string(), job.items.size(), job.kind == ArrayJob::Kind::Beds ? "beds to prepare" : "cases");
+  h += fmt::format("#SBATCH --job-name=dragdem-{}-{}\n", cp.name, tag);
+  h += fmt::format("#SBATCH --array=0-{}\n", job.items.size() - 1);
+  h += fmt::format("#SBATCH --time={}\n", format_slurm_time(job.time_limit));
+  h += "#SBATCH --ntasks=1\n";
+  h += fmt::format("#SBATCH --cpus-per-task={}\n", cpus);
+  h += fmt::format("#SBATCH --output={}\n", (cp.output / "slurm" / "logs" / fmt::format("{}-%A_%a.out", tag)).string());
+  h += "#SBATCH --open-mode=append\n";
+  if (!opt.partition.empty()) h += fmt::format("#SBATCH --partition={}\n", opt.partition);
+  if (!opt.account.empty()) h += fmt::format("#SBATCH --account={}\n", opt.account);
+  if (job.kind == ArrayJob::Kind::Cases) {
+    h += fmt::format("#SBATCH --signal=B:USR1@{}\n", job.warn);
+    h += "#SBATCH --requeue\n";
+  }
+  for (const auto& l : extra_lines(opt.extra)) h += fmt::format("#SBATCH {}\n", l);
+  h += "set -u\n";
+  h += fmt::format("DRAGDEM={}\n", shell_quote(opt.program.string()));
+  h += fmt::format("CAMPAIGN={}\n", shell_quote(fs::absolute(cp.file).lexically_normal().string()));
+  h += job.kind == ArrayJob::Kind::Beds ? "ITEMS=(  # the beds' configurations, one per task\n"
+                                         : "ITEMS=(  # the case directories, one per task\n";
+  for (const auto& it : job.items) h += "  " + shell_quote(it) + "\n";
+  h += ")\nITEM=${ITEMS[$SLURM_ARRAY_TASK_ID]}\n";
+  return h;
+}
+
+std::string bed_body() {
+  return "exec \"$DRAGDEM\" prepare \"$ITEM\" -q -j \"${SLURM_CPUS_PER_TASK:-1}\"\n";
+}
+
+// The task runs the case in the background so that the shell can take
+// Slurm's warning (USR1): it passes a TERM on, the run writes its
+// checkpoint and exits 3, and the task requeues itself. A TERM without a
+// warning (scancel, the limit itself) stops the case without a requeue.
+std::string case_body(const SlurmOptions& opt) {
+  return fmt::format(
+      "warned=0\nchild=\n"
+      "trap 'warned=1; [ -n \"$child\" ] && kill -TERM \"$child\" 2>/dev/null' USR1\n"
+      "trap '[ -n \"$child\" ] && kill -TERM \"$child\" 2>/dev/null' TERM INT\n"
+      "\"$DRAGDEM\" sweep \"$CAMPAIGN\" --run-case \"$ITEM\" -j \"${{SLURM_CPUS_PER_TASK:-1}}\" &\n"
+      "child=$!\n"
+      "while :; do wait \"$child\"; rc=$?; kill -0 \"$child\" 2>/dev/null || break; done\n"
+      "if [ \"$rc\" -eq 3 ] && [ \"$warned\" -eq 1 ]; then\n"
+      "  if [ \"${{SLURM_RESTART_COUNT:-0}}\" -lt {0} ]; then\n"
+      "    echo \"dragdem: $ITEM checkpointed before the time limit; requeueing job $SLURM_JOB_ID\"\n"
+      "    scontrol requeue \"$SLURM_JOB_ID\" && exit 0\n"
+      "    echo \"dragdem: scontrol requeue failed; submit the campaign again to continue $ITEM\"\n"
+      "  else\n"
+      "    echo \"dragdem: $ITEM was requeued {0} times; not again (submit the campaign again to continue it)\"\n"
+      "  fi\n"
+      "fi\n"
+      "exit \"$rc\"\n",
+      opt.max_requeues);
+}
+
+}  // namespace
+
+int parse_slurm_time(const std::string& text, const std::string& what) {
+  static const std::regex re(R"(^(?:(\d+)-)?(\d+)(?::(\d+))?(?::(\d+))?$)");
+  std::smatch m;
+  if (!std::regex_match(text, m, re))
+    throw Error(fmt::format("{} {}: not a Slurm time (minutes, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS)", what,
+                            text));
+  auto num = [&](int k) { return m[k].matched ? std::stol(m[k].str()) : 0L; };
+  long s = 0;
+  if (m[1].matched) {  // D-H[:M[:S]]
+    s = num(1) * 86400 + num(2) * 3600 + num(3) * 60 + num(4);
+  } else if (m[4].matched) {  // H:M:S
+    s = num(2) * 3600 + num(3) * 60 + num(4);
+  } else if (m[3].matched) {  // M:S
+    s = num(2) * 60 + num(3);
+  } else {  // M
+    s = num(2) * 60;
+  }
+  if (s <= 0 || s > 365L * 86400) throw Error(fmt::format("{} {}: must be more than 0 and at most a year", what, text));
+  return static_cast<int>(s);
+}
+
+std::string format_slurm_time(int seconds) {
+  const int d = seconds / 86400, h = seconds / 3600 % 24, m = seconds / 60 % 60, s = seconds % 60;
+  if (d > 0) return fmt::format("{}-{:02}:{:02}:{:02}", d, h, m, s);
+  return fmt::format("{:02}:{:02}:{:02}", h, m, s);
+}
+
+double case_seconds(const Case& c, double ns_per_grain_step, int cpus) {
+  return c.cost * ns_per_grain_step * 1e-9 / std::max(1, cpus);
+}
+
+int case_time_limit(const Case& c, const SlurmOptions& opt, int cpus) {
+  const double want = case_seconds(c, opt.ns_per_grain_step, cpus) * opt.margin + kStartupSeconds;
+  int limit = kLadder[std::size(kLadder) - 1] * 60;
+  for (int m : kLadder)
+    if (m * 60 >= want) {
+      limit = m * 60;
+      break;
+    }
+  return std::min(limit, max_limit(opt));
+}
+
+SlurmPlan plan_slurm(const Campaign& cp, const std::vector<std::size_t>& cases, const SlurmOptions& opt,
+                     const fs::path& dir, const std::string& stamp) {
+  const int cpus = cpus_of(cp, opt);
+  SlurmPlan plan;
+  // Beds: each missing one once, its limit from the longest pour among them.
+  std::set<std::string> beds;
+  ArrayJob bj;
+  bj.kind = ArrayJob::Kind::Beds;
+  double bed_s = 0;
+  EstimateOptions eo;
+  eo.ns_per_grain_step = opt.ns_per_grain_step;
+  for (std::size_t i : cases) {
+    const auto& c = cp.cases[i];
+    if (c.bed_file.empty() || fs::exists(c.bed_file)) continue;
+    const fs::path toml = fs::path(c.bed_file).replace_extension(".toml");
+    if (!beds.insert(toml.string()).second) continue;
+    bj.items.push_back(toml.string());
+    bed_s = std::max(bed_s, bed_grain_steps(c, eo) * opt.ns_per_grain_step * 1e-9 / cpus);
+  }
+  if (!bj.items.empty()) {
+    bj.time_limit = std::min(max_limit(opt), std::max(600, static_cast<int>(bed_s * opt.margin * 2) + kStartupSeconds));
+    bj.script = dir / fmt::format("{}-{}-beds.sh", cp.name, stamp);
+    bj.text = header(cp, opt, bj, cpus, "beds") + bed_body();
+    plan.beds = std::move(bj);
+  }
+  // Cases, grouped by limit, the longest case first within each array.
+  std::map<int, std::vector<std::size_t>> by_limit;
+  for (std::size_t i : cases) by_limit[case_time_limit(cp.cases[i], opt, cpus)].push_back(i);
+  for (auto& [limit, idx] : by_limit) {
+    std::stable_sort(idx.begin(), idx.end(), [&](auto a, auto b) { return cp.cases[a].cost > cp.cases[b].cost; });
+    ArrayJob j;
+    j.time_limit = limit;
+    j.warn = warn_seconds(limit, opt);
+    j.cases = idx;
+    for (std::size_t i : idx) j.items.push_back(cp.cases[i].dir);
+    const std::string tag = fmt::format("{}m", (limit + 59) / 60);
+    j.script = dir / fmt::format("{}-{}-cases-{}.sh", cp.name, stamp, tag);
+    j.text = header(cp, opt, j, cpus, "cases-" + tag) + case_body(opt);
+    plan.cases.push_back(std::move(j));
+  }
+  return plan;
+}
+
+}  // namespace dragdem::campaign

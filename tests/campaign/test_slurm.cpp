@@ -1,0 +1,261 @@
+// The Slurm side of campaigns without a Slurm: the job-array scripts
+// (`dragdem sweep --slurm`: a time limit per case from the cost model, one
+// task per case to submit, each bed once, --dry-run writes and submits
+// nothing), the choice of what to submit again, and the merge of the
+// tasks' result files into the database (each once, idempotent). The real
+// Slurm is exercised by tools/slurm-test (ctest: Tools.SlurmTest).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <stdlib.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <regex>
+#include <string>
+
+#include "../support/text.hpp"
+#include "campaign/campaign.hpp"
+#include "campaign/database.hpp"
+#include "campaign/records.hpp"
+#include "campaign/slurm.hpp"
+#include "campaign/slurm_script.hpp"
+#include "campaign/slurm_task.hpp"
+#include "core/error.hpp"
+#include "fmt/format.h"
+#include "io/atomic_file.hpp"
+
+namespace fs = std::filesystem;
+using namespace dragdem;
+using namespace dragdem::campaign;
+using dragdem::testing::quote;
+using dragdem::testing::slurp;
+using ::testing::HasSubstr;
+
+namespace {
+
+const fs::path kCli = DRAGDEM_CLI;
+const fs::path kExamples = DRAGDEM_EXAMPLES;
+
+class Slurm : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "dragdem-slurm-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+    dir = pattern;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    if (!HasFailure()) fs::remove_all(dir, ec);
+  }
+  // examples/smoke.toml with its output in this test's directory.
+  fs::path smoke_file() {
+    std::string text = slurp(kExamples / "smoke.toml");
+    text = std::regex_replace(text, std::regex(R"(\noutput = "[^"]*")"), "\noutput = \"out\"");
+    const fs::path f = dir / "smoke.toml";
+    io::write_file_atomically(f, text);
+    return f;
+  }
+  Campaign smoke() { return load_campaign(smoke_file()); }
+  fs::path dir;
+};
+
+int count_of(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST(SlurmTime, ParsesSlurmsFormatsAndRefusesOthersNamingTheOption) {
+  EXPECT_EQ(parse_slurm_time("30", "--time"), 1800);
+  EXPECT_EQ(parse_slurm_time("5:30", "--time"), 330);
+  EXPECT_EQ(parse_slurm_time("01:00:00", "--time"), 3600);
+  EXPECT_EQ(parse_slurm_time("2-00", "--time"), 2 * 86400);
+  EXPECT_EQ(parse_slurm_time("1-02:03:04", "--time"), 86400 + 7384);
+  EXPECT_EQ(format_slurm_time(3600), "01:00:00");
+  EXPECT_EQ(format_slurm_time(86400 + 7384), "1-02:03:04");
+  for (const char* bad : {"", "abc", "1h", "0", "-5", "1:2:3:4"}) {
+    try {
+      parse_slurm_time(bad, "--time");
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("--time")) << bad;
+    }
+  }
+}
+
+TEST_F(Slurm, TimeLimitsComeFromTheCostModelWithTheMarginAndAreCapped) {
+  const auto cp = smoke();
+  SlurmOptions opt;
+  const auto& c = cp.cases.front();
+  ASSERT_GT(c.cost, 0);
+  // A smoke case is seconds: the first step of the ladder.
+  EXPECT_EQ(case_time_limit(c, opt, 1), 600);
+  // At a speed that makes it 2 hours on one thread: 2 h x 1.5 + start-up, up the ladder to 4 h.
+  opt.ns_per_grain_step = 2 * 3600 / (c.cost * 1e-9);
+  EXPECT_NEAR(case_seconds(c, opt.ns_per_grain_step, 1), 7200, 1e-6);
+  EXPECT_EQ(case_time_limit(c, opt, 1), 4 * 3600);
+  EXPECT_EQ(case_time_limit(c, opt, 2), 2 * 3600);  // 1 h on 2 threads: 1.5 h + start-up -> 2 h
+  opt.time = "45";                                   // capped at --time; the rest by requeueing
+  EXPECT_EQ(case_time_limit(c, opt, 1), 45 * 60);
+}
+
+TEST_F(Slurm, OneTaskPerCaseToSubmitEachMissingBedOnceAndTheWarningSignal) {
+  const auto cp = smoke();
+  SlurmOptions opt;
+  opt.program = "/opt/dragdem/bin/dragdem";
+  opt.partition = "short";
+  opt.extra = "--qos=long --mem 4G";
+  const std::vector<std::size_t> some = {0, 1, 3};
+  const auto plan = plan_slurm(cp, some, opt, dir / "slurm", "T");
+  ASSERT_TRUE(plan.beds.has_value());
+  std::set<std::string> beds;
+  for (std::size_t i : some) beds.insert(cp.cases[i].bed_file);
+  EXPECT_EQ(plan.beds->items.size(), beds.size());
+  EXPECT_THAT(plan.beds->text, HasSubstr(fmt::format("#SBATCH --array=0-{}\n", beds.size() - 1)));
+  EXPECT_THAT(plan.beds->text, HasSubstr("prepare \"$ITEM\""));
+  std::size_t tasks = 0;
+  for (const auto& j : plan.cases) {
+    tasks += j.items.size();
+    EXPECT_THAT(j.text, HasSubstr(fmt::format("#SBATCH --array=0-{}\n", j.items.size() - 1)));
+    EXPECT_THAT(j.text, HasSubstr(fmt::format("#SBATCH --time={}\n", format_slurm_time(j.time_limit))));
+    EXPECT_THAT(j.text, HasSubstr(fmt::format("#SBATCH --signal=B:USR1@{}\n", j.warn)));
+    EXPECT_THAT(j.text, HasSubstr("#SBATCH --requeue\n"));
+    EXPECT_THAT(j.text, HasSubstr("#SBATCH --partition=short\n"));
+    EXPECT_THAT(j.text, HasSubstr("#SBATCH --qos=long\n#SBATCH --mem 4G\n"));
+    EXPECT_THAT(j.text, HasSubstr("DRAGDEM='/opt/dragdem/bin/dragdem'"));
+    EXPECT_THAT(j.text, HasSubstr("scontrol requeue"));
+    EXPECT_LT(j.warn, j.time_limit);
+    for (std::size_t k = 0; k < j.items.size(); ++k) EXPECT_EQ(count_of(j.text, "'" + j.items[k] + "'"), 1);
+  }
+  EXPECT_EQ(tasks, some.size());
+  EXPECT_EQ(count_of(plan.cases.front().text, cp.cases[2].dir), 0);  // not asked for
+}
+
+TEST_F(Slurm, DryRunWritesTheScriptsAndSubmitsNothing) {
+  const auto f = smoke_file();
+  // A stand-in sbatch and squeue on the PATH that record being called.
+  const fs::path bin = dir / "bin";
+  fs::create_directories(bin);
+  for (const char* tool : {"sbatch", "squeue"}) {
+    io::write_file_atomically(bin / tool, fmt::format("#!/bin/sh\necho {} >> {}\necho 99\n", tool, (dir / "called").string()));
+    fs::permissions(bin / tool, fs::perms::owner_all);
+  }
+  const std::string cmd = fmt::format("PATH={}:$PATH {} sweep {} --slurm --dry-run 2>&1", quote(bin.string()),
+                                      quote(kCli.string()), quote(f.string()));
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+  const int st = ::pclose(p);
+  ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << out;
+  EXPECT_THAT(out, HasSubstr("--dry-run: 4 cases in 2 scripts written, nothing submitted"));
+  EXPECT_FALSE(fs::exists(dir / "called") && slurp(dir / "called").find("sbatch") != std::string::npos)
+      << slurp(dir / "called");
+  int scripts = 0;
+  for (const auto& e : fs::directory_iterator(dir / "out" / "slurm"))
+    if (e.path().extension() == ".sh") ++scripts;
+  EXPECT_EQ(scripts, 2);
+  EXPECT_FALSE(fs::exists(dir / "out" / "slurm" / "jobs.tsv"));
+}
+
+TEST_F(Slurm, SubmittingAgainTakesOnlyUnfinishedAndFailedCasesNotQueuedOnes) {
+  auto cp = smoke();
+  ASSERT_EQ(cp.cases.size(), 4u);
+  std::map<std::string, Row> rows;
+  const char* st[] = {"done", "failed", "pending", "pending"};
+  for (std::size_t i = 0; i < 4; ++i) rows[cp.cases[i].dir] = Row{static_cast<std::int64_t>(i + 1), st[i], ""};
+  const std::set<std::string> active = {cp.cases[3].dir};  // still queued in Slurm
+  EXPECT_EQ(cases_to_submit(cp, rows, active), (std::vector<std::size_t>{1, 2}));
+  EXPECT_EQ(cases_to_submit(cp, rows, {}), (std::vector<std::size_t>{1, 2, 3}));
+  cp.retry_failed = false;
+  EXPECT_EQ(cases_to_submit(cp, rows, active), (std::vector<std::size_t>{2}));
+}
+
+// A stand-in for what a task leaves when its case is done.
+void fake_done_case(const Campaign& cp, const Case& c, double f_d) {
+  const fs::path d = cp.output / c.dir;
+  fs::create_directories(d);
+  io::write_file_atomically(
+      d / "summary.json",
+      fmt::format(R"({{"status": "ok", "depth": 4.1, "wall_seconds": 2.5, "steady_state": {{"reached": true}},
+ "means": {{"F_D": {{"mean": {}, "stderr": 0.5}}, "F_L": {{"mean": 1, "stderr": 0.1}}, "N": {{"mean": 7, "stderr": 1}}}}}})",
+                  f_d));
+  TaskResult r;
+  r.outcome = TaskOutcome::Done;
+  r.dir = c.dir;
+  r.job = "7_0";
+  r.attempts = 2;
+  r.started = 1000;
+  r.finished = 1010;
+  r.wall = 9.5;
+  write_result(result_file(cp, c), r);
+}
+
+TEST_F(Slurm, CollectMergesEachResultFileOnceAndAgainChangesNothing) {
+  const auto cp = smoke();
+  fs::create_directories(cp.output);
+  Database db(cp.database(), true);
+  insert_cases(db, cp, {});
+  fake_done_case(cp, cp.cases[0], 42.0);
+  TaskResult failed;
+  failed.outcome = TaskOutcome::Failed;
+  failed.dir = cp.cases[1].dir;
+  failed.job = "7_1";
+  failed.finished = 2000;
+  failed.error = "dragdem run: exit code 2; the intruder blew up";
+  write_result(result_file(cp, cp.cases[1]), failed);
+  TaskResult running;
+  running.dir = cp.cases[2].dir;
+  write_result(result_file(cp, cp.cases[2]), running);
+
+  const auto n = collect_results(cp, db);
+  EXPECT_EQ(n.done, 1);
+  EXPECT_EQ(n.failed, 1);
+  auto rows = read_rows(db);
+  EXPECT_EQ(rows.at(cp.cases[0].dir).status, "done");
+  EXPECT_EQ(rows.at(cp.cases[1].dir).status, "failed");
+  EXPECT_EQ(rows.at(cp.cases[2].dir).status, "pending");  // a running task changes nothing
+  EXPECT_EQ(rows.at(cp.cases[3].dir).status, "pending");
+  EXPECT_EQ(db.scalar("SELECT count(*) FROM results WHERE replicas_done = 1"), 1);
+  auto f = db.prepare("SELECT F_D, wall_seconds, error FROM cases WHERE dir = ?");
+  f.bind(1, cp.cases[0].dir);
+  ASSERT_TRUE(f.step());
+  EXPECT_EQ(f.real(0), 42.0);
+  EXPECT_EQ(f.real(1), 9.5);
+  const auto events = db.scalar("SELECT count(*) FROM events");
+
+  const auto again = collect_results(cp, db);
+  EXPECT_EQ(again.done, 0);
+  EXPECT_EQ(again.failed, 0);
+  EXPECT_EQ(db.scalar("SELECT count(*) FROM events"), events);
+  auto check = db.prepare("PRAGMA integrity_check");
+  ASSERT_TRUE(check.step());
+  EXPECT_EQ(check.text(0), "ok");
+}
+
+TEST_F(Slurm, ResultFilesRoundTripAndAMalformedOneIsNamed) {
+  const auto cp = smoke();
+  const fs::path file = result_file(cp, cp.cases[0]);
+  EXPECT_FALSE(read_result(file).has_value());
+  TaskResult r;
+  r.outcome = TaskOutcome::Interrupted;
+  r.dir = cp.cases[0].dir;
+  r.restarts = 3;
+  r.checkpoint = true;
+  write_result(file, r);
+  const auto back = read_result(file);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->outcome, TaskOutcome::Interrupted);
+  EXPECT_EQ(back->restarts, 3);
+  EXPECT_TRUE(back->checkpoint);
+  io::write_file_atomically(file, "{ not json");
+  try {
+    read_result(file);
+    ADD_FAILURE() << "a malformed result file was read";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr(file.string()));
+  }
+}
+
+}  // namespace
