@@ -213,7 +213,11 @@ CollectCounts collect_results(const Campaign& cp, Database& db) {
     if (r->outcome == TaskOutcome::Done) {
       std::string why;
       const auto s = read_summary(cp.output / c.dir, &why);
-      if (!s) throw Error(fmt::format("{} says done but {}", result_file(cp, c).string(), why));
+      if (!s) {  // its directory was removed or damaged since: leave the case to be run again
+        fmt::print(stderr, "[sweep] {}: warning: {} says done but {}; the case is not recorded\n", cp.name,
+                   result_file(cp, c).string(), why);
+        continue;
+      }
       record_done(db, cp, c, row.id, s->first, s->second, r->started, r->finished, r->wall, "done",
                   fmt::format("{:.3f} s; slurm job {}, {} attempt{}", r->wall, r->job, r->attempts,
                               r->attempts == 1 ? "" : "s"));

@@ -19,6 +19,13 @@ namespace {
 // Limits a task may get, in minutes: few distinct values, so few arrays.
 constexpr int kLadder[] = {10, 30, 60, 120, 240, 480, 720, 1440, 2880, 4320, 7200, 10080};
 
+// The first step of the ladder at or above `seconds` (its last one beyond it).
+int ladder_up(double seconds) {
+  for (int m : kLadder)
+    if (m * 60 >= seconds) return m * 60;
+  return kLadder[std::size(kLadder) - 1] * 60;
+}
+
 std::string shell_quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -142,13 +149,7 @@ double case_seconds(const Case& c, double ns_per_grain_step, int cpus) {
 
 int case_time_limit(const Case& c, const SlurmOptions& opt, int cpus) {
   const double want = case_seconds(c, opt.ns_per_grain_step, cpus) * opt.margin + kStartupSeconds;
-  int limit = kLadder[std::size(kLadder) - 1] * 60;
-  for (int m : kLadder)
-    if (m * 60 >= want) {
-      limit = m * 60;
-      break;
-    }
-  return std::min(limit, max_limit(opt));
+  return std::min(ladder_up(want), max_limit(opt));
 }
 
 SlurmPlan plan_slurm(const Campaign& cp, const std::vector<std::size_t>& cases, const SlurmOptions& opt,
@@ -171,7 +172,9 @@ SlurmPlan plan_slurm(const Campaign& cp, const std::vector<std::size_t>& cases, 
     bed_s = std::max(bed_s, bed_grain_steps(c, eo) * opt.ns_per_grain_step * 1e-9 / cpus);
   }
   if (!bj.items.empty()) {
-    bj.time_limit = std::min(max_limit(opt), std::max(600, static_cast<int>(bed_s * opt.margin * 2) + kStartupSeconds));
+    // A pour cannot be continued from a checkpoint: a generous limit (the
+    // settling time of the estimate is a guess; the paper's beds settle 2 to 3 times longer).
+    bj.time_limit = std::min(max_limit(opt), ladder_up(std::max(3600.0, 4 * bed_s * opt.margin + kStartupSeconds)));
     bj.script = dir / fmt::format("{}-{}-beds.sh", cp.name, stamp);
     bj.text = header(cp, opt, bj, cpus, "beds") + bed_body();
     plan.beds = std::move(bj);

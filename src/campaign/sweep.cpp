@@ -26,6 +26,7 @@
 #include "campaign/database.hpp"
 #include "campaign/process.hpp"
 #include "campaign/records.hpp"
+#include "campaign/slurm.hpp"
 #include "core/error.hpp"
 #include "fmt/format.h"
 #include "io/atomic_file.hpp"
@@ -173,6 +174,12 @@ void Sweep::open_database() {
   lock_ = std::make_unique<CampaignLock>(cp_.output / "campaign.lock");
   db_ = std::make_unique<Database>(cp_.database(), true);
   const int added = insert_cases(*db_, cp_, rows_);
+  // Cases that Slurm tasks finished (--slurm) and no one collected yet: recorded
+  // now, before recover() would take their directories for leftovers.
+  const auto merged = collect_results(cp_, *db_);
+  if (merged.done || merged.failed)
+    say(fmt::format("[sweep] {}: {} done and {} failed case{} collected from Slurm tasks' result files", cp_.name,
+                    merged.done, merged.failed, merged.done + merged.failed == 1 ? "" : "s"));
   if (!rows_.empty() && added > 0) say(fmt::format("[sweep] {}: {} new cases added to the campaign", cp_.name, added));
   rows_ = read_rows(*db_);
   ids_.resize(cp_.cases.size());

@@ -20,6 +20,7 @@
 #include "campaign/slurm.hpp"
 #include "campaign/slurm_script.hpp"
 #include "campaign/slurm_task.hpp"
+#include "campaign/sweep.hpp"
 #include "core/error.hpp"
 #include "fmt/format.h"
 #include "io/atomic_file.hpp"
@@ -131,6 +132,55 @@ TEST_F(Slurm, OneTaskPerCaseToSubmitEachMissingBedOnceAndTheWarningSignal) {
   EXPECT_EQ(count_of(plan.cases.front().text, cp.cases[2].dir), 0);  // not asked for
 }
 
+struct Output {
+  int code = -1;
+  std::string text;
+};
+
+Output run_shell(const std::string& cmd) {
+  Output o;
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return o;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) o.text.append(buf, n);
+  const int st = ::pclose(p);
+  o.code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  return o;
+}
+
+TEST_F(Slurm, ATaskWhoseBedIsMissingIsRecordedFailedWithoutRunning) {
+  const auto f = smoke_file();
+  const auto cp = load_campaign(f);
+  const auto& c = cp.cases.front();
+  const auto r = run_shell(fmt::format("{} sweep {} --run-case {}", quote(kCli.string()), quote(f.string()), c.dir));
+  EXPECT_EQ(r.code, 1) << r.text;
+  const auto res = read_result(result_file(cp, c));
+  ASSERT_TRUE(res.has_value());
+  EXPECT_EQ(res->outcome, TaskOutcome::Failed);
+  EXPECT_THAT(res->error, HasSubstr("was not prepared"));
+  EXPECT_FALSE(fs::exists(cp.output / (c.dir + ".partial")));
+  const auto col = run_shell(fmt::format("{} sweep {} --collect", quote(kCli.string()), quote(f.string())));
+  EXPECT_EQ(col.code, 0) << col.text;
+  EXPECT_THAT(col.text, HasSubstr("collected 0 done and 1 failed case"));
+  Database db(cp.database(), false);
+  EXPECT_EQ(read_rows(db).at(c.dir).status, "failed");
+}
+
+TEST_F(Slurm, ATaskOfAnUnknownCaseIsRefusedNamingTheOption) {
+  const auto f = smoke_file();
+  const auto r = run_shell(fmt::format("{} sweep {} --run-case cases/velocity/nope", quote(kCli.string()), quote(f.string())));
+  EXPECT_EQ(r.code, 1) << r.text;
+  EXPECT_THAT(r.text, HasSubstr("--run-case cases/velocity/nope: the campaign has no such case directory"));
+}
+
+TEST_F(Slurm, SlurmOptionsWithoutSlurmAreRefused) {
+  const auto f = smoke_file();
+  const auto r = run_shell(fmt::format("{} sweep {} --partition short", quote(kCli.string()), quote(f.string())));
+  EXPECT_EQ(r.code, 1) << r.text;
+  EXPECT_THAT(r.text, HasSubstr("go with --slurm"));
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 TEST_F(Slurm, DryRunWritesTheScriptsAndSubmitsNothing) {
   const auto f = smoke_file();
   // A stand-in sbatch and squeue on the PATH that record being called.
@@ -232,6 +282,31 @@ TEST_F(Slurm, CollectMergesEachResultFileOnceAndAgainChangesNothing) {
   auto check = db.prepare("PRAGMA integrity_check");
   ASSERT_TRUE(check.step());
   EXPECT_EQ(check.text(0), "ok");
+}
+
+// A local sweep after Slurm tasks: what they finished is recorded, not taken
+// for a leftover directory and removed.
+TEST_F(Slurm, ALocalSweepRecordsWhatSlurmTasksFinishedAndRunsOnlyTheRest) {
+  const auto f = smoke_file();
+  const auto cp = load_campaign(f);
+  fs::create_directories(cp.output);
+  {
+    Database db(cp.database(), true);
+    insert_cases(db, cp, {});
+  }
+  fake_done_case(cp, cp.cases[0], 42.0);
+  SweepOptions opt;
+  opt.quiet = true;
+  opt.program = kCli;
+  ASSERT_EQ(run_sweep(f, opt), 0);
+  Database db(cp.database(), false);
+  for (const auto& [dir, row] : read_rows(db)) EXPECT_EQ(row.status, "done") << dir;
+  auto q = db.prepare("SELECT F_D, attempts FROM cases WHERE dir = ?");
+  q.bind(1, cp.cases[0].dir);
+  ASSERT_TRUE(q.step());
+  EXPECT_EQ(q.real(0), 42.0);     // the task's summary, not a new run's
+  EXPECT_EQ(q.integer(1), 0);     // the local sweep never started it
+  EXPECT_TRUE(fs::exists(cp.output / cp.cases[0].dir / "summary.json"));
 }
 
 TEST_F(Slurm, ResultFilesRoundTripAndAMalformedOneIsNamed) {

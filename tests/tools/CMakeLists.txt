@@ -2,3 +2,8 @@
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME Tools.ReplicaCheck COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_replica_check.py)
 add_test(NAME Tools.FiniteSize COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_finite_size.py)
+# `dragdem sweep --slurm` against a real Slurm (munged, slurmctld and slurmd
+# started by the script, one node on localhost): exit 77 where it cannot
+# run (not root, no Slurm and no apt), which CTest counts as skipped.
+add_test(NAME Tools.SlurmTest COMMAND ${PROJECT_SOURCE_DIR}/tools/slurm-test $<TARGET_FILE:dragdem_cli>)
+set_tests_properties(Tools.SlurmTest PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE LABELS slurm)
