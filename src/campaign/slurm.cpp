@@ -153,6 +153,11 @@ int submit_plan(const Campaign& cp, const SlurmPlan& plan, Database& db, const s
   return 0;
 }
 
+// The tasks' starts of a case (each requeue one more), as a local sweep counts its starts.
+void set_attempts(Database& db, std::int64_t id, int attempts) {
+  db.prepare("UPDATE cases SET attempts = ? WHERE id = ?").bind(1, attempts).bind(2, id).run();
+}
+
 ClusterState state_of(const Row& row, const std::optional<TaskResult>& r, const std::string* slurm) {
   const auto st = case_status(row.status);
   if (st == CaseStatus::Done) return ClusterState::Done;
@@ -221,6 +226,7 @@ CollectCounts collect_results(const Campaign& cp, Database& db) {
       record_done(db, cp, c, row.id, s->first, s->second, r->started, r->finished, r->wall, "done",
                   fmt::format("{:.3f} s; slurm job {}, {} attempt{}", r->wall, r->job, r->attempts,
                               r->attempts == 1 ? "" : "s"));
+      set_attempts(db, row.id, r->attempts);
       ++n.done;
     } else if (r->outcome == TaskOutcome::Failed) {
       auto q = db.prepare("SELECT finished FROM cases WHERE id = ?");
@@ -228,6 +234,7 @@ CollectCounts collect_results(const Campaign& cp, Database& db) {
       const bool same = q.step() && !q.is_null(0) && q.real(0) == r->finished && st == CaseStatus::Failed;
       if (same) continue;
       record_failed(db, row.id, fmt::format("slurm job {}: {}", r->job, r->error), r->finished, r->wall);
+      set_attempts(db, row.id, r->attempts);
       ++n.failed;
     }
   }

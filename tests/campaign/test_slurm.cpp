@@ -268,11 +268,14 @@ TEST_F(Slurm, CollectMergesEachResultFileOnceAndAgainChangesNothing) {
   EXPECT_EQ(rows.at(cp.cases[2].dir).status, "pending");  // a running task changes nothing
   EXPECT_EQ(rows.at(cp.cases[3].dir).status, "pending");
   EXPECT_EQ(db.scalar("SELECT count(*) FROM results WHERE replicas_done = 1"), 1);
-  auto f = db.prepare("SELECT F_D, wall_seconds, error FROM cases WHERE dir = ?");
+  auto f = db.prepare("SELECT F_D, wall_seconds, attempts, started, finished FROM cases WHERE dir = ?");
   f.bind(1, cp.cases[0].dir);
   ASSERT_TRUE(f.step());
   EXPECT_EQ(f.real(0), 42.0);
   EXPECT_EQ(f.real(1), 9.5);
+  EXPECT_EQ(f.integer(2), 2);
+  EXPECT_EQ(f.real(3), 1000);
+  EXPECT_EQ(f.real(4), 1010);
   const auto events = db.scalar("SELECT count(*) FROM events");
 
   const auto again = collect_results(cp, db);
@@ -305,7 +308,7 @@ TEST_F(Slurm, ALocalSweepRecordsWhatSlurmTasksFinishedAndRunsOnlyTheRest) {
   q.bind(1, cp.cases[0].dir);
   ASSERT_TRUE(q.step());
   EXPECT_EQ(q.real(0), 42.0);     // the task's summary, not a new run's
-  EXPECT_EQ(q.integer(1), 0);     // the local sweep never started it
+  EXPECT_EQ(q.integer(1), 2);     // the task's attempts: the local sweep never started it
   EXPECT_TRUE(fs::exists(cp.output / cp.cases[0].dir / "summary.json"));
 }
 
