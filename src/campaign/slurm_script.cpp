@@ -16,6 +16,8 @@ namespace fs = std::filesystem;
 namespace dragdem::campaign {
 namespace {
 
+constexpr std::size_t kMaxArrayTasks = 1000;
+
 // Limits a task may get, in minutes: few distinct values, so few arrays.
 constexpr int kLadder[] = {10, 30, 60, 120, 240, 480, 720, 1440, 2880, 4320, 7200, 10080};
 
@@ -184,15 +186,20 @@ SlurmPlan plan_slurm(const Campaign& cp, const std::vector<std::size_t>& cases, 
   for (std::size_t i : cases) by_limit[case_time_limit(cp.cases[i], opt, cpus)].push_back(i);
   for (auto& [limit, idx] : by_limit) {
     std::stable_sort(idx.begin(), idx.end(), [&](auto a, auto b) { return cp.cases[a].cost > cp.cases[b].cost; });
-    ArrayJob j;
-    j.time_limit = limit;
-    j.warn = warn_seconds(limit, opt);
-    j.cases = idx;
-    for (std::size_t i : idx) j.items.push_back(cp.cases[i].dir);
-    const std::string tag = fmt::format("{}m", (limit + 59) / 60);
-    j.script = dir / fmt::format("{}-{}-cases-{}.sh", cp.name, stamp, tag);
-    j.text = header(cp, opt, j, cpus, "cases-" + tag) + case_body(opt);
-    plan.cases.push_back(std::move(j));
+    // Slurm's MaxArraySize is 1001 by default: larger groups become several arrays.
+    for (std::size_t from = 0; from < idx.size(); from += kMaxArrayTasks) {
+      ArrayJob j;
+      j.time_limit = limit;
+      j.warn = warn_seconds(limit, opt);
+      j.cases.assign(idx.begin() + static_cast<long>(from),
+                     idx.begin() + static_cast<long>(std::min(idx.size(), from + kMaxArrayTasks)));
+      for (std::size_t i : j.cases) j.items.push_back(cp.cases[i].dir);
+      std::string tag = fmt::format("{}m", (limit + 59) / 60);
+      if (idx.size() > kMaxArrayTasks) tag += fmt::format("-{}", from / kMaxArrayTasks);
+      j.script = dir / fmt::format("{}-{}-cases-{}.sh", cp.name, stamp, tag);
+      j.text = header(cp, opt, j, cpus, "cases-" + tag) + case_body(opt);
+      plan.cases.push_back(std::move(j));
+    }
   }
   return plan;
 }

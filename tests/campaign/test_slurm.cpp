@@ -181,6 +181,25 @@ TEST_F(Slurm, SlurmOptionsWithoutSlurmAreRefused) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+TEST_F(Slurm, MoreCasesThanOneArrayMayHoldBecomeSeveralArrays) {
+  std::string text = slurp(smoke_file());
+  std::string v = "velocities = [";
+  for (int k = 1; k <= 150; ++k) v += fmt::format("{}{}", k == 1 ? "" : ", ", 0.5 + 0.01 * k);
+  text = std::regex_replace(text, std::regex(R"(velocities = \[[^\]]*\])"), v + "]");
+  text = std::regex_replace(text, std::regex(R"(shapes = \[[^\]]*\])"), R"(shapes = ["S1", "S2", "S3", "S4", "S5", "S6", "S7"])");
+  io::write_file_atomically(dir / "many.toml", text);
+  const auto cp = load_campaign(dir / "many.toml");
+  ASSERT_EQ(cp.cases.size(), 1050u);
+  std::vector<std::size_t> all(cp.cases.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  const auto plan = plan_slurm(cp, all, SlurmOptions{}, dir / "slurm", "T");
+  ASSERT_EQ(plan.cases.size(), 2u);  // every smoke-sized case has the 10-minute limit
+  EXPECT_EQ(plan.cases[0].items.size(), 1000u);
+  EXPECT_EQ(plan.cases[1].items.size(), 50u);
+  EXPECT_THAT(plan.cases[1].text, HasSubstr("#SBATCH --array=0-49\n"));
+  EXPECT_NE(plan.cases[0].script, plan.cases[1].script);
+}
+
 TEST_F(Slurm, DryRunWritesTheScriptsAndSubmitsNothing) {
   const auto f = smoke_file();
   // A stand-in sbatch and squeue on the PATH that record being called.
