@@ -92,14 +92,16 @@ std::string bed_body() {
 }
 
 // The task runs the case in the background so that the shell can take
-// Slurm's warning (USR1): it passes a TERM on, the run writes its
-// checkpoint and exits 3, and the task requeues itself. A TERM without a
-// warning (scancel, the limit itself) stops the case without a requeue.
+// Slurm's warning (USR1, sent to the shell alone): it passes it on, the run
+// writes its checkpoint and `--run-case` exits 3, and the task requeues
+// itself. A TERM (scancel, the limit itself) reaches every process of the
+// job, the run included: the shell only waits for the case to stop, and
+// does not requeue it.
 std::string case_body(const SlurmOptions& opt) {
   return fmt::format(
       "warned=0\nchild=\n"
-      "trap 'warned=1; [ -n \"$child\" ] && kill -TERM \"$child\" 2>/dev/null' USR1\n"
-      "trap '[ -n \"$child\" ] && kill -TERM \"$child\" 2>/dev/null' TERM INT\n"
+      "trap 'warned=1; [ -n \"$child\" ] && kill -USR1 \"$child\" 2>/dev/null' USR1\n"
+      "trap ':' TERM INT\n"
       "\"$DRAGDEM\" sweep \"$CAMPAIGN\" --run-case \"$ITEM\" -j \"${{SLURM_CPUS_PER_TASK:-1}}\" &\n"
       "child=$!\n"
       "while :; do wait \"$child\"; rc=$?; kill -0 \"$child\" 2>/dev/null || break; done\n"

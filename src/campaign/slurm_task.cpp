@@ -23,8 +23,17 @@ namespace {
 constexpr TaskOutcome kOutcomes[] = {TaskOutcome::Running, TaskOutcome::Interrupted, TaskOutcome::Done,
                                      TaskOutcome::Failed};
 
+// SIGUSR1: Slurm's warning, which only the task's shell gets (--signal=B:)
+// and passes on: the run is told to stop here. SIGTERM, SIGINT, SIGHUP:
+// Slurm (scancel, the time limit) and a terminal signal every process of
+// the job or group, the run included; passing them on too would make the
+// run's second signal, on which it exits without its checkpoint.
+volatile std::sig_atomic_t g_warned = 0;
 volatile std::sig_atomic_t g_stop = 0;
-void task_on_signal(int s) { g_stop = s; }
+void task_on_signal(int s) {
+  if (s == SIGUSR1) g_warned = 1;
+  else g_stop = s;
+}
 
 void install_task_handlers() {
   struct sigaction sa {};
@@ -67,12 +76,12 @@ pid_t start_run(const Campaign& cp, const Case& c, const fs::path& partial, int 
                partial / "run.log");
 }
 
-// Waits for the run, passing a stop signal on to it once.
+// Waits for the run, passing Slurm's warning on to it once (as SIGTERM).
 ExitStatus wait_run(pid_t pid) {
   bool passed = false;
   for (;;) {
     if (auto st = poll_child(pid)) return *st;
-    if (g_stop && !passed) {
+    if (g_warned && !passed) {
       ::kill(pid, SIGTERM);
       passed = true;
     }
@@ -100,7 +109,7 @@ int conclude(const Case& c, const fs::path& dir, const fs::path& partial, const 
     r.error = fmt::format("the run exited 0 but {}", why);
     return 2;
   }
-  const bool stopped = st.exited ? (st.code == 130 || st.code == 143) : g_stop != 0;
+  const bool stopped = st.exited ? (st.code == 130 || st.code == 143) : (g_stop != 0 || g_warned != 0);
   if (stopped) {
     r.outcome = TaskOutcome::Interrupted;
     r.checkpoint = resumable(c, partial);
@@ -203,7 +212,7 @@ int run_slurm_task(const Campaign& cp, const std::string& dir, int threads, cons
   }
   remove_quietly(out.string() + ".failed");
   write_result(file, r);
-  if (g_stop) {  // warned before the run started: nothing to checkpoint
+  if (g_stop || g_warned) {  // stopped before the run started: nothing to checkpoint
     r.outcome = TaskOutcome::Interrupted;
     r.finished = epoch_now();
     r.checkpoint = resume;

@@ -39,8 +39,10 @@ void write_result(const std::filesystem::path& file, const TaskResult& r);
 inline constexpr int kTaskInterrupted = 3;  // stopped by a signal; its checkpoint kept
 
 // Runs the case `dir` of the campaign with `threads` threads (a child
-// `program run`), or continues it from its checkpoint; SIGUSR1, SIGTERM and
-// SIGINT stop it with a checkpoint. Writes the result file at the start and
+// `program run`), or continues it from its checkpoint. SIGUSR1 (Slurm's
+// warning, passed on by the task's shell) is passed on to the run as
+// SIGTERM: it stops with a checkpoint. SIGTERM and SIGINT are not passed on:
+// Slurm and the terminal signal the run itself. Writes the result file at the start and
 // at the end. Returns 0 (done, or already done), kTaskInterrupted, or the
 // failed run's exit code.
 int run_slurm_task(const Campaign& cp, const std::string& dir, int threads, const std::filesystem::path& program);
