@@ -269,9 +269,12 @@ struct SweepCommand {
       slurm_opt.ns_per_grain_step = est_opt.ns_per_grain_step;
       return campaign::submit_slurm(file, slurm_opt);
     }
+    const campaign::SlurmOptions d;
     if (slurm_opt.dry_run || !slurm_opt.partition.empty() || !slurm_opt.account.empty() || !slurm_opt.time.empty() ||
-        !slurm_opt.extra.empty() || slurm_opt.cpus_per_task > 0)
-      throw Error("sweep: --partition, --account, --time, --cpus-per-task, --extra and --dry-run go with --slurm");
+        !slurm_opt.extra.empty() || slurm_opt.cpus_per_task > 0 || slurm_opt.margin != d.margin ||
+        slurm_opt.signal_before != d.signal_before || slurm_opt.max_requeues != d.max_requeues)
+      throw Error("sweep: --partition, --account, --time, --cpus-per-task, --extra, --margin, --signal-before, "
+                  "--max-requeues and --dry-run go with --slurm");
     return campaign::run_sweep(file, opt);
   }
 };
