@@ -322,7 +322,7 @@ TEST_F(Slurm, ALocalSweepRecordsWhatSlurmTasksFinishedAndRunsOnlyTheRest) {
   opt.program = kCli;
   ASSERT_EQ(run_sweep(f, opt), 0);
   Database db(cp.database(), false);
-  for (const auto& [dir, row] : read_rows(db)) EXPECT_EQ(row.status, "done") << dir;
+  for (const auto& [case_dir, row] : read_rows(db)) EXPECT_EQ(row.status, "done") << case_dir;
   auto q = db.prepare("SELECT F_D, attempts FROM cases WHERE dir = ?");
   q.bind(1, cp.cases[0].dir);
   ASSERT_TRUE(q.step());
