@@ -12,6 +12,9 @@ endif()
 option(DRAGDEM_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(DRAGDEM_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(DRAGDEM_WERROR "Treat warnings as errors" OFF)
+# The real-Slurm test starts daemons and waits on Slurm's clock; the sanitizer suite leaves it to
+# the release suite, where its timings hold.
+option(DRAGDEM_SLURM_TEST "Register tools/slurm-test (a real local Slurm) as a test" ON)
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(fmt REQUIRED)

@@ -89,6 +89,14 @@ std::string kind_name(ShapeKind kind) {
   return "unknown";
 }
 
+std::string surface_name(SurfaceKind s) { return s == SurfaceKind::Exact ? "exact" : "particles"; }
+
+SurfaceKind surface_from_name(const std::string& name, const std::string& where) {
+  if (name == "particles") return SurfaceKind::Particles;
+  if (name == "exact") return SurfaceKind::Exact;
+  throw Error(fmt::format("{}: surface = '{}', expected \"particles\" or \"exact\"", where, name));
+}
+
 ShapeSpec default_shape(const std::string& id) {
   static const std::array<std::string, 7> ids = {"S1", "S2", "S3", "S4", "S5", "S6", "S7"};
   const auto found = std::find(ids.begin(), ids.end(), upper(id));

@@ -17,6 +17,15 @@ enum class ShapeKind { Square, Rectangle, Disk, Ellipse, Triangle };
 // Lower-case name of a kind ("square", "rectangle", "disk", "ellipse", "triangle").
 std::string kind_name(ShapeKind kind);
 
+// What touches the grains: the intruder's surface disks (the paper's LAMMPS set-up) or its
+// exact outline (body/exact_outline.hpp).
+enum class SurfaceKind { Particles, Exact };
+
+// "particles" or "exact", as in the configuration (intruder.surface) and a bed's metadata.
+std::string surface_name(SurfaceKind s);
+// The kind of a name; throws dragdem::Error naming `where` and the valid names otherwise.
+SurfaceKind surface_from_name(const std::string& name, const std::string& where);
+
 // A nominal outline, centred on its area centroid, moving along +x.
 //   Square, Rectangle: axis-aligned, length_x by length_y (a square needs equal extents).
 //   Disk: diameter length_x == length_y.

@@ -142,6 +142,27 @@ Field string(std::string s, std::string k, std::vector<std::string> choices, boo
   return f;
 }
 
+// One of a few names, each standing for a value of the enum E.
+template <class E>
+Field choice(std::string s, std::string k, std::vector<std::pair<std::string, E>> names, std::function<E&(Config&)> ref) {
+  std::string expect = "one of";
+  for (const auto& [name, value] : names) expect += " \"" + name + "\"";
+  Field f{s, k, expect, {}, {}};
+  f.read = [=](Config& c, const toml::node& n, const std::string& w) {
+    if (!n.is_string()) bad(w, show(n), expect);
+    const auto v = *n.value<std::string>();
+    const auto it = std::find_if(names.begin(), names.end(), [&](const auto& p) { return p.first == v; });
+    if (it == names.end()) bad(w, show(n), expect);
+    ref(c) = it->second;
+  };
+  f.write = [=](const Config& c, toml::table& t) {
+    const E value = ref(const_cast<Config&>(c));
+    for (const auto& [name, e] : names)
+      if (e == value) t.insert_or_assign(k, name);
+  };
+  return f;
+}
+
 const std::vector<Field>& fields() {
   static const std::vector<Field> all = [] {
     std::vector<Field> v;
@@ -190,7 +211,9 @@ const std::vector<Field>& fields() {
     // [intruder]
     v.push_back(string("intruder", "shape", {"S1", "S2", "S3", "S4", "S5", "S6", "S7"}, false,
                        [](Config& c) -> std::string& { return c.intruder.shape; }));
-    v.push_back(string("intruder", "surface", {"particles", "exact"}, false, [](Config& c) -> std::string& { return c.intruder.surface; }));
+    v.push_back(choice<body::SurfaceKind>("intruder", "surface",
+                                          {{"particles", body::SurfaceKind::Particles}, {"exact", body::SurfaceKind::Exact}},
+                                          [](Config& c) -> body::SurfaceKind& { return c.intruder.surface; }));
     v.push_back(number("intruder", "surface_diameter", 0, kInf, true, [](Config& c) -> double& { return c.intruder.surface_diameter; }));
     v.push_back(number("intruder", "corner_radius", 0, kInf, true, [](Config& c) -> double& { return c.intruder.corner_radius; }));
     v.push_back(optional_number("intruder", "length_x", 1e-6, kInf, [](Config& c) -> std::optional<double>& { return c.intruder.length_x; }));
@@ -220,7 +243,8 @@ const std::vector<Field>& fields() {
                                       [](Config& c) -> std::int64_t& { return c.output.checkpoint_steps; }));
     v.push_back(integer<int>("output", "theta_bins", 4, 100000, [](Config& c) -> int& { return c.output.theta_bins; }));
     v.push_back(integer<int>("output", "stats_bin", 1, 1'000'000, [](Config& c) -> int& { return c.output.stats_bin; }));
-    v.push_back(string("output", "gzip", {"auto", "yes", "no"}, false, [](Config& c) -> std::string& { return c.output.gzip; }));
+    v.push_back(choice<Gzip>("output", "gzip", {{"auto", Gzip::Auto}, {"yes", Gzip::Yes}, {"no", Gzip::No}},
+                             [](Config& c) -> Gzip& { return c.output.gzip; }));
     v.push_back(number("output", "progress_every", 0, kInf, false, [](Config& c) -> double& { return c.output.progress_every; }));
     return v;
   }();

@@ -9,10 +9,14 @@
 #include <string>
 #include <vector>
 
+#include "body/shapes.hpp"
 #include "contact/hertz_history.hpp"
 #include "integrate/velocity_verlet.hpp"
 
 namespace dragdem::config {
+
+// Whether series.csv is compressed: Auto when it would exceed 200000 rows.
+enum class Gzip { Auto, Yes, No };
 
 struct RunSection {
   std::string name = "run";
@@ -44,7 +48,7 @@ struct BedSection {
 
 struct IntruderSection {
   std::string shape = "S3";
-  std::string surface = "particles";        // "particles" (surface disks) | "exact" (the smooth outline)
+  body::SurfaceKind surface = body::SurfaceKind::Particles;  // surface disks, or the smooth outline
   double surface_diameter = 1.0;             // particles: the surface disks' diameter
   double corner_radius = 0.05;               // exact: the polygons' corner radius (d)
   std::optional<double> length_x, length_y;  // override the shape's default size
@@ -79,7 +83,7 @@ struct OutputSection {
   std::int64_t checkpoint_steps = 0;  // steps between checkpoints (0: none)
   int theta_bins = 72;
   int stats_bin = 10;              // samples averaged into one point for steady-state statistics
-  std::string gzip = "auto";       // "auto" | "yes" | "no" for the time series
+  Gzip gzip = Gzip::Auto;          // of the time series
   double progress_every = 2.0;     // seconds between progress lines (0: quiet)
 };
 

@@ -21,7 +21,7 @@ TimeStep choose_time_step(const Config& c, double impact_speed) {
     // grain on the (infinitely massive) intruder or wall.
     const double t_gg = contact::hertz_contact_time(0.5 * disc_mass(rmin, rho), 0.5 * rmin, kn, impact_speed);
     // An exact intruder's flat faces are an infinite radius: R_eff is the grain's own.
-    const double r_gi = c.intruder.surface == "exact" ? rmax : rmax * rs / (rmax + rs);
+    const double r_gi = c.intruder.surface == body::SurfaceKind::Exact ? rmax : rmax * rs / (rmax + rs);
     const double t_gi = contact::hertz_contact_time(disc_mass(rmax, rho), r_gi, kn, impact_speed);
     ts.contact_time = std::min(t_gg, t_gi);
   }

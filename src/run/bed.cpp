@@ -60,7 +60,9 @@ std::string bed_key(const config::Config& c) {
       c.time.dt, c.time.contact_steps);
   // Exact bodies add their surface; particle-built beds keep the keys they always had.
   const std::string keyed =
-      c.intruder.surface == "particles" ? text : fmt::format("{}|{}|{}", text, c.intruder.surface, c.intruder.corner_radius);
+      c.intruder.surface == body::SurfaceKind::Particles
+          ? text
+          : fmt::format("{}|{}|{}", text, body::surface_name(c.intruder.surface), c.intruder.corner_radius);
   std::uint64_t h = 0;
   for (unsigned char ch : keyed) h = mix64(h ^ ch);
   return fmt::format("{:016x}", h);
@@ -89,7 +91,7 @@ scene::Placement placement(const config::Config& c) {
   pl.x = c.intruder.x;
   pl.y = c.intruder.y;
   pl.depth = c.intruder.depth;
-  if (pl.surface == "exact") {
+  if (pl.surface == body::SurfaceKind::Exact) {
     (void)exact_outline_of(c);  // refused here, it names its key
     return pl;
   }

@@ -93,7 +93,7 @@ struct Drag {
 
   std::int64_t done() const { return e->step_count() - step0; }
   fs::path series_path() const {
-    return dir / (c.output.gzip == "yes" || (c.output.gzip == "auto" && total_steps / ts.steps_per_sample > 200000)
+    return dir / (c.output.gzip == config::Gzip::Yes || (c.output.gzip == config::Gzip::Auto && total_steps / ts.steps_per_sample > 200000)
                       ? "series.csv.gz"
                       : "series.csv");
   }
@@ -179,8 +179,8 @@ Drag start_fresh(config::Config c, const RunOptions& opt) {
   if (intruder.surface != c.intruder.surface)
     throw Error(fmt::format("bed '{}' was prepared with intruder.surface = \"{}\", but this configuration asks for "
                             "\"{}\"; prepare a bed for it (leave bed.file out to use the cache)",
-                            d.origin, intruder.surface, c.intruder.surface));
-  if (intruder.surface == "exact" && intruder.corner_radius != c.intruder.corner_radius)
+                            d.origin, body::surface_name(intruder.surface), body::surface_name(c.intruder.surface)));
+  if (intruder.surface == body::SurfaceKind::Exact && intruder.corner_radius != c.intruder.corner_radius)
     throw Error(fmt::format("bed '{}' was settled around corners of radius {}, but intruder.corner_radius = {}",
                             d.origin, intruder.corner_radius, c.intruder.corner_radius));
   // config.toml records what ran: the bed's own size, not the keys it overrides.

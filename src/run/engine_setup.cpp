@@ -51,7 +51,7 @@ engine::EngineParams engine_params(const config::Config& c, double dt, double wi
   p.box_width = width;
   p.skin = c.time.skin;
   p.max_overlap_fraction = c.time.max_overlap;
-  if (c.intruder.surface == "exact") p.exact_body = exact_outline_of(c);
+  if (c.intruder.surface == body::SurfaceKind::Exact) p.exact_body = exact_outline_of(c);
   return p;
 }
 

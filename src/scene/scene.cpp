@@ -48,8 +48,8 @@ nlohmann::json to_json(const Intruder& in) {
                 {"length_y", in.shape.length_y}, {"vertex_forward", in.shape.vertex_forward}};
   j["surface_diameter"] = in.surface_diameter;
   // Only exact bodies say so: particle-built beds keep their metadata as before.
-  if (in.surface != "particles") {
-    j["surface"] = in.surface;
+  if (in.surface != body::SurfaceKind::Particles) {
+    j["surface"] = body::surface_name(in.surface);
     j["corner_radius"] = in.corner_radius;
   }
   j["centre"] = {in.centre.x, in.centre.y};
@@ -69,10 +69,8 @@ Intruder intruder_from_json(const nlohmann::json& j) {
   in.shape.length_y = s.at("length_y").get<double>();
   in.shape.vertex_forward = s.at("vertex_forward").get<bool>();
   in.surface_diameter = j.at("surface_diameter").get<double>();
-  in.surface = j.value("surface", std::string("particles"));
+  in.surface = body::surface_from_name(j.value("surface", std::string("particles")), "intruder metadata");
   in.corner_radius = j.value("corner_radius", body::kDefaultCornerRadius);
-  if (in.surface != "particles" && in.surface != "exact")
-    throw Error("intruder metadata: surface = '" + in.surface + "', expected particles or exact");
   in.centre = {j.at("centre").at(0).get<double>(), j.at("centre").at(1).get<double>()};
   in.disk_ids = j.at("disk_ids").get<std::vector<std::uint32_t>>();
   const auto off = j.at("offsets").get<std::vector<double>>();
@@ -97,7 +95,7 @@ Scene pour(const BedParams& bed, const Placement& place) {
   const double shape_area = body::area(place.shape);
   sc.expected_surface = bed.wall_diameter + (grain_area + shape_area) / (bed.width * bed.packing_fraction);
 
-  const bool exact = place.surface == "exact";
+  const bool exact = place.surface == body::SurfaceKind::Exact;
   body::SurfaceDisks disks;
   body::Box2 env{};
   if (exact) {
@@ -108,7 +106,7 @@ Scene pour(const BedParams& bed, const Placement& place) {
   }
   Intruder& in = sc.intruder;
   in.shape = place.shape;
-  in.surface = exact ? "exact" : "particles";
+  in.surface = place.surface;
   in.corner_radius = place.corner_radius;
   in.surface_diameter = place.surface_diameter;
   in.centre = {place.x.value_or(0.25 * bed.width), place.y.value_or(sc.expected_surface - place.depth)};

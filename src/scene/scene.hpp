@@ -24,7 +24,7 @@ struct Intruder {
   body::ShapeSpec shape;
   // "particles": disk_ids are the surface disks. "exact": disk_ids holds one anchor disk at the
   // centre (offset 0) and the body is the outline of body::ExactOutline::of(shape, corner_radius).
-  std::string surface = "particles";
+  body::SurfaceKind surface = body::SurfaceKind::Particles;
   double corner_radius = body::kDefaultCornerRadius;
   double surface_diameter = 1.0;
   Vec2 centre;  // at the start of the current motion (unwrapped x)
@@ -47,7 +47,7 @@ struct BedParams {
 
 struct Placement {
   body::ShapeSpec shape;
-  std::string surface = "particles";  // or "exact"
+  body::SurfaceKind surface = body::SurfaceKind::Particles;
   double corner_radius = body::kDefaultCornerRadius;
   double surface_diameter = 1.0;
   std::optional<double> x;  // default: a quarter of the box width

@@ -282,7 +282,7 @@ TEST(CampaignParse, EveryExactSurfaceCaseHasAStudyCaseThatDiffersOnlyInTheSurfac
     if (c.series == "velocity") study_spec[c.shape + " v=" + std::to_string(c.velocity) + " mu=" + std::to_string(c.mu)] = c.spec;
   std::set<std::string> beds, pairs;
   for (const auto& c : surface.cases) {
-    EXPECT_EQ(c.config.intruder.surface, "exact") << case_label(c);
+    EXPECT_EQ(c.config.intruder.surface, body::SurfaceKind::Exact) << case_label(c);
     EXPECT_EQ(c.series, "exact") << case_label(c);
     beds.insert(c.bed_key);
     const std::string key = c.shape + " v=" + std::to_string(c.velocity) + " mu=" + std::to_string(c.mu);

@@ -89,7 +89,7 @@ TEST(ExactBody, TheProbeReadsTheBodyForceAndBinsThetaAtTheContactPoint) {
   for (int k = 0; k < 40000; ++k) e.step();
   scene::Intruder in;
   in.shape = body::default_shape("S1");
-  in.surface = "exact";
+  in.surface = body::SurfaceKind::Exact;
   in.centre = {20, 10};
   in.disk_ids = {0};
   in.offsets = {{0, 0}};

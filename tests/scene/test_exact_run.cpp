@@ -28,7 +28,7 @@ const fs::path kRoot = fs::temp_directory_path() / ("dragdem-exact-test-" + std:
 config::Config tiny_exact(const std::string& shape) {
   auto c = dragdem::testing::tiny_bed("exact-" + shape, kRoot);
   c.intruder.shape = shape;
-  c.intruder.surface = "exact";
+  c.intruder.surface = body::SurfaceKind::Exact;
   c.intruder.length_x.reset();  // the shapes' own proportions, scaled below
   c.intruder.length_y.reset();
   c.intruder.travel = 1.5;
@@ -95,7 +95,7 @@ TEST_F(ExactRun, ABedOfTheOtherSurfaceIsRefused) {
   (void)run_to(exact, kRoot / "first");
   // The cached exact bed, given to a particle-built run: refused with both surfaces named.
   auto particles = exact;
-  particles.intruder.surface = "particles";
+  particles.intruder.surface = body::SurfaceKind::Particles;
   run::RunOptions o;
   o.output = kRoot / "mismatch";
   o.quiet = true;

@@ -5,5 +5,7 @@ add_test(NAME Tools.FiniteSize COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOU
 # `dragdem sweep --slurm` against a real Slurm (munged, slurmctld and slurmd
 # started by the script, one node on localhost): exit 77 where it cannot
 # run (not root, no Slurm and no apt), which CTest counts as skipped.
-add_test(NAME Tools.SlurmTest COMMAND ${PROJECT_SOURCE_DIR}/tools/slurm-test $<TARGET_FILE:dragdem_cli>)
-set_tests_properties(Tools.SlurmTest PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE LABELS slurm)
+if(DRAGDEM_SLURM_TEST)
+  add_test(NAME Tools.SlurmTest COMMAND ${PROJECT_SOURCE_DIR}/tools/slurm-test $<TARGET_FILE:dragdem_cli>)
+  set_tests_properties(Tools.SlurmTest PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE LABELS slurm)
+endif()
