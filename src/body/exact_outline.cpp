@@ -56,19 +56,7 @@ Vec2 first_quadrant_closest(double e0, double e1, double y0, double y1) {
       const double g = z0 * z0 + z1 * z1 - 1.0;
       if (g == 0.0) return {y0, y1};
       const double r0 = (e0 / e1) * (e0 / e1);
-      const double n0 = r0 * z0;
-      double s0 = z1 - 1.0;
-      double s1 = (g < 0.0) ? 0.0 : std::hypot(n0, z1) - 1.0;
-      double s = 0.0;
-      for (int i = 0; i < 2000; ++i) {
-        s = 0.5 * (s0 + s1);
-        if (s == s0 || s == s1) break;
-        const double q0 = n0 / (s + r0), q1 = z1 / (s + 1.0);
-        const double gs = q0 * q0 + q1 * q1 - 1.0;
-        if (gs > 0.0) s0 = s;
-        else if (gs < 0.0) s1 = s;
-        else break;
-      }
+      const double s = geom::root_for_closest_point(r0, z0, z1, g);
       return {r0 * y0 / (s + r0), y1 / (s + 1.0)};
     }
     return {0.0, e1};  // on the short axis: the end of the short axis

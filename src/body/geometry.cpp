@@ -40,31 +40,6 @@ double integrate(const F& f, double t0, double t1, int panels) {
   return sum;
 }
 
-// Eberly, "Distance from a point to an ellipse" (2013): for a point (y0, y1) in the first
-// quadrant outside the axes, the closest point is x_i = r_i y_i / (s + r_i) for the unique root
-// s of sum (r_i y_i / e_i / (s + r_i))^2 = 1, which bisection finds robustly (no Newton
-// divergence near the ellipse's evolute).
-double root_for_closest_point(double r0, double z0, double z1, double g) {
-  const double n0 = r0 * z0;
-  double s0 = z1 - 1.0;
-  double s1 = (g < 0.0) ? 0.0 : std::hypot(n0, z1) - 1.0;
-  double s = 0.0;
-  for (int i = 0; i < 2000; ++i) {
-    s = 0.5 * (s0 + s1);
-    if (s == s0 || s == s1) break;
-    const double ratio0 = n0 / (s + r0);
-    const double ratio1 = z1 / (s + 1.0);
-    const double gs = ratio0 * ratio0 + ratio1 * ratio1 - 1.0;
-    if (gs > 0.0) {
-      s0 = s;
-    } else if (gs < 0.0) {
-      s1 = s;
-    } else {
-      break;
-    }
-  }
-  return s;
-}
 
 // Unsigned distance from (y0, y1), both >= 0, to the ellipse with semi-axes e0 >= e1 > 0.
 double first_quadrant_distance(double e0, double e1, double y0, double y1) {
@@ -95,6 +70,32 @@ double first_quadrant_distance(double e0, double e1, double y0, double y1) {
 }
 
 }  // namespace
+
+// Eberly, "Distance from a point to an ellipse" (2013): for a point (y0, y1) in the first
+// quadrant outside the axes, the closest point is x_i = r_i y_i / (s + r_i) for the unique root
+// s of sum (r_i y_i / e_i / (s + r_i))^2 = 1, which bisection finds robustly (no Newton
+// divergence near the ellipse's evolute).
+double root_for_closest_point(double r0, double z0, double z1, double g) {
+  const double n0 = r0 * z0;
+  double s0 = z1 - 1.0;
+  double s1 = (g < 0.0) ? 0.0 : std::hypot(n0, z1) - 1.0;
+  double s = 0.0;
+  for (int i = 0; i < 2000; ++i) {
+    s = 0.5 * (s0 + s1);
+    if (s == s0 || s == s1) break;
+    const double ratio0 = n0 / (s + r0);
+    const double ratio1 = z1 / (s + 1.0);
+    const double gs = ratio0 * ratio0 + ratio1 * ratio1 - 1.0;
+    if (gs > 0.0) {
+      s0 = s;
+    } else if (gs < 0.0) {
+      s1 = s;
+    } else {
+      break;
+    }
+  }
+  return s;
+}
 
 std::vector<Vec2> offset_inward(const std::vector<Vec2>& ccw, double r) {
   const std::size_t n = ccw.size();

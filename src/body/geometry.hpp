@@ -67,4 +67,9 @@ class ParallelCurve {
   std::vector<double> cumulative_;  // arc length at t = i * h_
 };
 
+// The root s of Eberly's ellipse closest-point equation for a first-quadrant point off the axes:
+// r0 = (e0/e1)^2, z = (y0/e0, y1/e1), g = z0^2 + z1^2 - 1; found by bisection, which converges for
+// every point. The closest point is (r0 y0 / (s + r0), y1 / (s + 1)).
+double root_for_closest_point(double r0, double z0, double z1, double g);
+
 }  // namespace dragdem::body::geom
