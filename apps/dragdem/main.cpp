@@ -217,6 +217,9 @@ struct SweepCommand {
     app->add_option("-j,--jobs", opt.jobs, "cases run at once (default: campaign.jobs, else all cores)")
         ->check(CLI::Range(0, 1024));
     app->add_flag("-q,--quiet", opt.quiet, "no progress lines");
+    app->add_flag("--rerun-unsteady", opt.rerun_unsteady,
+                  "run again the done cases that found no steady state (steady = 0), after a change to the "
+                  "steady-state rule for example; their old summaries stay in the database's events");
     app->add_flag("--estimate", estimate,
                   "print what the campaign (what is left of it) will cost, in grain-steps and hours, and run nothing");
     app->add_option("--ns-per-grain-step", est_opt.ns_per_grain_step,
@@ -253,6 +256,9 @@ struct SweepCommand {
   }
 
   int act() {
+    if (opt.rerun_unsteady && (estimate || status || collect || slurm || !run_case.empty()))
+      throw Error("sweep: --rerun-unsteady goes with a local sweep only, not with --estimate, --slurm, --collect or "
+                  "--status");
     if (estimate) {
       const auto cp = campaign::load_campaign(file);
       std::ostringstream os;

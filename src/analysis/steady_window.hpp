@@ -5,7 +5,9 @@
 // steady state and its errors are.
 //
 // MSER-5 on the drag finds where the transient ends; a Geweke drift test
-// (|z| <= 3) on what MSER keeps catches a slow transient it accepted; the
+// (|z| <= 3) on what MSER keeps catches a slow transient it accepted, and
+// where it does, the start moves on by tenths of the series (up to half)
+// until the test passes (Heidelberger and Welch, Oper. Res. 31, 1983); the
 // means of F_D, F_L, N and the torque over the kept part come with standard
 // errors from the autocorrelation function (sequence_estimate), and, for
 // comparison, from blocking (block_average); statistics.hpp has both.
@@ -22,9 +24,10 @@ struct DragSeries {
 };
 
 struct SteadyWindow {
-  bool reached = false;   // MSER found a start in the first half and the drift test passed
-  std::size_t start = 0;  // first point of the steady state
-  double drift_z = 0;     // Geweke z of what MSER kept (0 when too short to test)
+  bool reached = false;        // MSER found a start in the first half and the drift test passed from `start`
+  std::size_t start = 0;       // first point of the steady state
+  std::size_t mser_start = 0;  // where MSER put it: `start` is later where the drift test moved it on
+  double drift_z = 0;          // Geweke z of the points from `start` on (0 when too short to test)
   Estimate drag, lift, contacts, torque;  // sequence_estimate: the errors reported and stopped on
   Estimate drag_blocked, lift_blocked, contacts_blocked, torque_blocked;  // block_average, for comparison
 };

@@ -243,6 +243,26 @@ void record_done(Database& db, const Campaign& cp, const Case& c, std::int64_t i
   db.exec("PRAGMA wal_checkpoint(PASSIVE)");
 }
 
+bool requeue_unsteady_case(Database& db, const Campaign& cp, const Case& c, std::int64_t id) {
+  bool requeued = false;
+  db.transaction([&] {
+    auto st = db.prepare("SELECT summary FROM cases WHERE id = ? AND status = 'done' AND steady = 0");
+    st.bind(1, id);
+    if (!st.step()) return;
+    const std::string old = st.is_null(0) ? std::string() : st.text(0);
+    db.prepare(
+          "UPDATE cases SET status = 'pending', started = NULL, finished = NULL, wall_seconds = NULL, summary = NULL, "
+          "F_D = NULL, F_D_err = NULL, F_L = NULL, F_L_err = NULL, N = NULL, N_err = NULL, torque = NULL, "
+          "torque_err = NULL, depth_achieved = NULL, steady = NULL WHERE id = ?")
+        .bind(1, id)
+        .run();
+    add_event(db, id, "rerun", "--rerun-unsteady: done without a steady state; its summary was: " + old);
+    update_results(db, cp, c);
+    requeued = true;
+  });
+  return requeued;
+}
+
 void record_failed(Database& db, std::int64_t id, const std::string& error, double finished, double wall) {
   db.transaction([&] {
     db.prepare("UPDATE cases SET status = 'failed', error = ?, finished = ?, wall_seconds = ? WHERE id = ?")

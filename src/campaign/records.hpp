@@ -71,6 +71,11 @@ std::map<std::string, Row> read_rows(Database& db);
 
 void add_event(Database& db, std::optional<std::int64_t> case_id, const std::string& ev, const std::string& detail);
 
+// --rerun-unsteady: a done case whose run found no steady state (steady = 0)
+// goes back to pending, its summary kept in the events table, its results
+// row recomputed without it. False (and nothing changed) for any other case.
+bool requeue_unsteady_case(Database& db, const Campaign& cp, const Case& c, std::int64_t id);
+
 // The case's row set to done with its summary, and its results row
 // recomputed from every done replica, in one transaction; then the WAL is
 // folded into the database file.

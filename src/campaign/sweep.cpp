@@ -116,6 +116,7 @@ class Sweep {
   };
 
   void open_database();
+  void requeue_unsteady();
   void recover();
   void plan();
   void launch_case(std::size_t i);
@@ -190,6 +191,21 @@ void Sweep::open_database() {
     ids_[i] = r.id;
     status_[i] = case_status(r.status);
   }
+}
+
+// --rerun-unsteady, after a change to the steady-state rule for example: the
+// done cases without a steady state become pending; recover() then clears
+// their directories (their summaries stay in the events table).
+void Sweep::requeue_unsteady() {
+  if (!opt_.rerun_unsteady) return;
+  int n = 0;
+  for (std::size_t i = 0; i < cp_.cases.size(); ++i) {
+    if (status_[i] != CaseStatus::Done || !requeue_unsteady_case(*db_, cp_, cp_.cases[i], ids_[i])) continue;
+    status_[i] = CaseStatus::Pending;
+    ++n;
+  }
+  say(fmt::format("[sweep] {}: --rerun-unsteady: {} done case{} without a steady state will run again", cp_.name, n,
+                  n == 1 ? "" : "s"));
 }
 
 // A sweep that was killed left 'running' rows and .partial directories:
@@ -580,6 +596,7 @@ int Sweep::run() {
   rows_ = check_compatible(cp_);  // before anything is written
   SignalGuard guard;
   open_database();
+  requeue_unsteady();
   recover();
   plan();
   t_start_ = mono_now();

@@ -10,6 +10,7 @@ namespace dragdem::campaign {
 struct SweepOptions {
   int jobs = 0;          // cases at once (0: from the campaign file, else the number of cores)
   bool quiet = false;
+  bool rerun_unsteady = false;    // done cases without a steady state run again
   std::filesystem::path program;  // the dragdem binary that runs each case
 };
 

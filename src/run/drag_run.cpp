@@ -425,12 +425,18 @@ json summarize(Drag& d, StopReason outcome, const std::string& failure, double w
   const auto w = analysis::steady_window(rec.points());
   if (w) {
     const std::int64_t first_sample = static_cast<std::int64_t>(w->start) * rec.stats_bin;
+    const auto time_of = [&](std::int64_t sample) {
+      return static_cast<double>(sample * ts.steps_per_sample) * ts.dt;
+    };
+    const std::int64_t mser_sample = static_cast<std::int64_t>(w->mser_start) * rec.stats_bin;
     summary["steady_state"] = {{"reached", w->reached}, {"drift_z", w->drift_z}, {"start_sample", first_sample},
-                               {"start_time", static_cast<double>(first_sample * ts.steps_per_sample) * ts.dt},
-                               {"end_time", static_cast<double>(rec.samples * ts.steps_per_sample) * ts.dt},
-                               {"method", "MSER-5 on the drag and a Geweke drift test (|z| <= 3) on what it keeps; means "
-                                          "with standard errors from the autocorrelation function (Geyer's initial "
-                                          "monotone sequence); stderr_blocking: the block-averaged error, for comparison"}};
+                               {"start_time", time_of(first_sample)}, {"mser_start_time", time_of(mser_sample)},
+                               {"end_time", time_of(rec.samples)},
+                               {"method", "MSER-5 on the drag and a Geweke drift test (|z| <= 3) on what it keeps; where "
+                                          "the test fails, the start moves on by tenths of the series, up to half, until "
+                                          "it passes (Heidelberger-Welch); means with standard errors from the "
+                                          "autocorrelation function (Geyer's initial monotone sequence); "
+                                          "stderr_blocking: the block-averaged error, for comparison"}};
     stats["F_D"] = estimate_json(w->drag, w->drag_blocked);
     stats["F_L"] = estimate_json(w->lift, w->lift_blocked);
     stats["N"] = estimate_json(w->contacts, w->contacts_blocked);

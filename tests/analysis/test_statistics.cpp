@@ -1,7 +1,9 @@
 // Tests of the time-series statistics: known small arrays, the blocked
 // standard error against the exact standard error of AR(1) noise, and MSER
-// truncation on series with a known transient.
+// truncation on series with a known transient, and the steady window's
+// continued truncation where MSER leaves a slow transient in.
 #include "analysis/statistics.hpp"
+#include "analysis/steady_window.hpp"
 
 #include <gtest/gtest.h>
 
@@ -369,6 +371,58 @@ TEST(Mser, TooShortSeriesIsNotReached) {
   const SteadyState s = mser_truncation(x);
   EXPECT_FALSE(s.reached);
   EXPECT_EQ(s.start, 0u);
+}
+
+// ---------------------------------------------------------------- steady window
+
+SteadyWindow window_of(const std::vector<double>& drag) {
+  const std::vector<double> zero(drag.size(), 0.0);
+  const auto w = steady_window({drag, zero, drag, zero});
+  EXPECT_TRUE(w.has_value());
+  return *w;
+}
+
+// The slow transient above: the drift test rejects what MSER keeps, and the
+// start moves on by tenths until it passes; the mean from there has lost the
+// bias MSER left in.
+TEST(SteadyWindow, ContinuesTheTruncationPastASlowTransient) {
+  const std::size_t n = 20000;
+  std::vector<double> x = ar1(0.0, n, 4242);
+  for (std::size_t t = 0; t < n; ++t) x[t] += 20.0 * std::exp(-static_cast<double>(t) / 1000.0);
+  const SteadyWindow w = window_of(x);
+  EXPECT_TRUE(w.reached);
+  EXPECT_GT(w.start, w.mser_start);
+  EXPECT_EQ(w.start % (n / 10), 0u);
+  EXPECT_LE(w.start, n / 2);
+  EXPECT_LE(std::abs(w.drift_z), 3.0);
+  EXPECT_LT(std::abs(w.drag.mean), 3.0 * w.drag.std_error);
+  const double mser_mean = mean(std::span<const double>(x).subspan(w.mser_start));
+  // The bias it removed: over 2 SE in what MSER kept, less than half of that now.
+  EXPECT_GT(std::abs(mser_mean), 2.0 * w.drag.std_error);
+  EXPECT_LT(std::abs(w.drag.mean), 0.5 * std::abs(mser_mean)) << "start " << w.start << " MSER " << w.mser_start;
+}
+
+TEST(SteadyWindow, KeepsMsersStartWhereTheDriftTestPasses) {
+  for (double phi : {0.0, 0.9}) {
+    for (std::uint64_t seed = 0; seed < 5; ++seed) {
+      const std::vector<double> x = ar1(phi, 1u << 14, 31 + seed);
+      const SteadyWindow w = window_of(x);
+      EXPECT_TRUE(w.reached);
+      EXPECT_EQ(w.start, mser_truncation(x).start) << "phi " << phi << " seed " << seed;
+      EXPECT_EQ(w.start, w.mser_start);
+    }
+  }
+}
+
+// A drift over the whole run passes from no start up to half the series:
+// not reached, and MSER's start and drift z are what is reported.
+TEST(SteadyWindow, ADriftToTheEndIsNotReachedByTheContinuation) {
+  const std::size_t n = 1u << 14;
+  std::vector<double> x = ar1(0.0, n, 7);
+  for (std::size_t t = 0; t < n; ++t) x[t] += 20.0 * (1.0 - static_cast<double>(t) / n);
+  const SteadyWindow w = window_of(x);
+  EXPECT_FALSE(w.reached);
+  EXPECT_EQ(w.start, w.mser_start);
 }
 
 }  // namespace

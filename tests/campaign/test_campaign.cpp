@@ -739,19 +739,25 @@ TEST_F(Sweep, AnInterruptedCaseContinuesFromItsCheckpointAsIfNeverStopped) {
   EXPECT_EQ(slurp(run / "profile_theta.csv"), slurp(straight / "profile_theta.csv"));
 }
 
+// What the fake binary does at velocity = 2.
+enum class AtTwo { Fail, Unsteady };
+
 // A stand-in for the dragdem binary: `run` writes a summary whose drag is
-// 10 + the case's seed, or fails when the configuration says velocity = 2.
-fs::path fake_program(const fs::path& dir) {
+// 10 + the case's seed; when the configuration says velocity = 2 it fails,
+// or reports no steady state.
+fs::path fake_program(const fs::path& dir, AtTwo at_two = AtTwo::Fail) {
   const fs::path p = dir / "fake-dragdem";
+  const std::string two = at_two == AtTwo::Fail ? R"(echo "fake: boom at v = 2" >&2; exit 2)" : "reached=false";
   spit(p, R"(#!/bin/sh
 [ "$1" = run ] || { echo "fake: only run" >&2; exit 1; }
 cfg="$2"; out="$4"
 seed=$(sed -n 's/^seed = //p' "$cfg")
-if grep -q '^velocity = 2.0$' "$cfg"; then echo "fake: boom at v = 2" >&2; exit 2; fi
+reached=true
+if grep -q '^velocity = 2.0$' "$cfg"; then )" + two + R"(; fi
 mkdir -p "$out"
 cat > "$out/summary.json" <<EOF
 {"status": "ok", "depth": 3.5, "wall_seconds": 0.01,
- "steady_state": {"reached": true},
+ "steady_state": {"reached": $reached},
  "means": {"F_D": {"mean": 1$seed.0, "stderr": 0.1}, "F_L": {"mean": -1.0, "stderr": 0.5},
            "N": {"mean": 2.0, "stderr": 0.0}, "torque": {"mean": 0.0, "stderr": 0.0}}}
 EOF
@@ -810,6 +816,51 @@ depths = [4]
   EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'failed' AND attempts = 2"), 2);
   EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'done' AND attempts = 1"), 2);
   EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'running'"), 0);
+}
+
+// After a change to the steady-state rule: --rerun-unsteady runs again the
+// done cases without a steady state, and only those, keeping the old summary
+// in the events table.
+TEST_F(Sweep, RerunUnsteadyRunsOnlyTheCasesWithoutASteadyStateAgain) {
+  spit(dir / "c.toml", R"([campaign]
+name = "fake"
+output = "out"
+[base]
+run.seed = 1
+bed.cache = ""
+bed.width = 20
+bed.grains = 250
+intruder.length_x = 4
+intruder.length_y = 4
+[[grid]]
+name = "v"
+shapes = ["S3"]
+mu = [0.1]
+velocities = [1, 2]
+depths = [4]
+)");
+  campaign::SweepOptions opt;
+  opt.jobs = 2;
+  opt.quiet = true;
+  opt.program = fake_program(dir, AtTwo::Unsteady);
+  ASSERT_EQ(campaign::run_sweep(dir / "c.toml", opt), 0);
+  EXPECT_EQ(Db(db()).count("SELECT count(*) FROM cases WHERE status = 'done' AND steady = 0"), 1);
+  ASSERT_EQ(campaign::run_sweep(dir / "c.toml", opt), 0);
+  EXPECT_EQ(Db(db()).count("SELECT max(attempts) FROM cases"), 1) << "a plain sweep reruns nothing";
+
+  opt.rerun_unsteady = true;
+  ASSERT_EQ(campaign::run_sweep(dir / "c.toml", opt), 0);
+  Db d(db());
+  EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'done'"), 2);
+  EXPECT_EQ(d.count("SELECT attempts FROM cases WHERE velocity = 2.0"), 2);
+  EXPECT_EQ(d.count("SELECT attempts FROM cases WHERE velocity = 1.0"), 1);
+  const auto rerun = d.rows("SELECT c.velocity AS v, e.detail AS detail FROM events e JOIN cases c ON c.id = e.case_id "
+                            "WHERE e.event = 'rerun'");
+  ASSERT_EQ(rerun.size(), 1u);
+  EXPECT_DOUBLE_EQ(std::stod(rerun[0].at("v")), 2.0);
+  EXPECT_THAT(rerun[0].at("detail"), HasSubstr("\"reached\": false"));
+  EXPECT_EQ(d.count("SELECT replicas_done FROM results WHERE velocity = 2.0"), 1);
+  EXPECT_TRUE(fs::exists(out() / d.text("SELECT dir FROM cases WHERE velocity = 2.0") / "summary.json"));
 }
 
 // Also: a sweep killed alone (kill -9 of its pid, not of its group) takes its
