@@ -33,6 +33,7 @@
 #include "core/error.hpp"
 #include "nlohmann/json.hpp"
 #include "../support/command.hpp"
+#include "../support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace dragdem;
@@ -108,16 +109,8 @@ class Db {
 
 class TempDir : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "dragdem-campaign-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    dir = pattern;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    if (!HasFailure()) fs::remove_all(dir, ec);
-    else std::fprintf(stderr, "kept %s for inspection\n", dir.c_str());
-  }
+  void SetUp() override { dir = dragdem::testing::make_temp_dir("campaign"); }
+  void TearDown() override { dragdem::testing::finish_temp_dir(dir, HasFailure()); }
   // examples/smoke.toml with its output in this test's directory.
   fs::path smoke(const std::string& edit_from = "", const std::string& edit_to = "") {
     std::string text = slurp(kExamples / "smoke.toml");

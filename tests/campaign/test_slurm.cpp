@@ -13,6 +13,7 @@
 #include <regex>
 #include <string>
 
+#include "../support/temp_dir.hpp"
 #include "../support/text.hpp"
 #include "campaign/campaign.hpp"
 #include "campaign/database.hpp"
@@ -39,15 +40,8 @@ const fs::path kExamples = DRAGDEM_EXAMPLES;
 
 class Slurm : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "dragdem-slurm-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    dir = pattern;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    if (!HasFailure()) fs::remove_all(dir, ec);
-  }
+  void SetUp() override { dir = dragdem::testing::make_temp_dir("slurm"); }
+  void TearDown() override { dragdem::testing::finish_temp_dir(dir, HasFailure()); }
   // examples/smoke.toml with its output in this test's directory.
   fs::path smoke_file() {
     std::string text = slurp(kExamples / "smoke.toml");

@@ -28,6 +28,7 @@
 #include "io/checkpoint.hpp"
 
 #include "../support/command.hpp"
+#include "../support/temp_dir.hpp"
 #include "../support/text.hpp"
 
 namespace fs = std::filesystem;
@@ -115,16 +116,11 @@ std::string good_data() {
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "dragdem-cli-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    root_ = pattern;
+    root_ = dragdem::testing::make_temp_dir("cli");
     work = root_ / "work";
     fs::create_directory(work);
   }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(root_, ec);
-  }
+  void TearDown() override { dragdem::testing::finish_temp_dir(root_, HasFailure()); }
 
   // Runs dragdem with `args` in `work`; stdout and stderr go to a file
   // outside `work` so that they do not count as litter.

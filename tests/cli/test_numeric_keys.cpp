@@ -25,6 +25,7 @@
 #include "nlohmann/json.hpp"
 
 #include "../support/command.hpp"
+#include "../support/temp_dir.hpp"
 #include "../support/text.hpp"
 
 namespace fs = std::filesystem;
@@ -79,15 +80,10 @@ struct Outcome {
 class NumericKeys : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "dragdem-keys-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    work_ = pattern;
+    work_ = dragdem::testing::make_temp_dir("keys");
     std::ofstream(work_ / "base.toml") << kBase;
   }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(work_, ec);
-  }
+  void TearDown() override { dragdem::testing::finish_temp_dir(work_, HasFailure()); }
 
   Outcome run(const std::vector<std::pair<std::string, std::string>>& sets, const std::string& command = "run") {
     const fs::path out = work_ / "out";

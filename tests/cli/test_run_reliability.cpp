@@ -35,6 +35,7 @@
 
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
+#include "../support/temp_dir.hpp"
 #include "../support/text.hpp"
 
 namespace fs = std::filesystem;
@@ -186,20 +187,12 @@ std::vector<std::string> temporaries(const fs::path& dir) {
 class RunDir : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "dragdem-diskfull-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    root = pattern;
+    root = dragdem::testing::make_temp_dir("diskfull");
     work = root / "work";
     fs::create_directory(work);
     spit(work / "c.toml", config_text());
   }
-  void TearDown() override {
-    std::error_code ec;
-    for (const auto& e : fs::recursive_directory_iterator(root, ec))
-      if (e.is_directory(ec)) fs::permissions(e.path(), fs::perms::owner_all, fs::perm_options::add, ec);
-    if (!HasFailure()) fs::remove_all(root, ec);
-    else std::fprintf(stderr, "kept %s for inspection\n", root.c_str());
-  }
+  void TearDown() override { dragdem::testing::finish_temp_dir(root, HasFailure()); }
 
   Result run(const std::vector<std::string>& args, std::optional<rlim_t> fsize = std::nullopt) {
     return Child(work, args, fsize).wait();

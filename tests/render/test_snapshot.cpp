@@ -28,6 +28,7 @@
 #include "report/report.hpp"
 
 #include "../support/command.hpp"
+#include "../support/temp_dir.hpp"
 #include "../support/text.hpp"
 
 namespace fs = std::filesystem;
@@ -83,18 +84,13 @@ bool white(render::Rgb c) { return c.r > 0.99 && c.g > 0.99 && c.b > 0.99; }
 class Snapshot : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    std::string pattern = (fs::temp_directory_path() / "dragdem-snapshot-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    root_ = pattern;
+    root_ = dragdem::testing::make_temp_dir("snapshot");
     std::ofstream(root_ / "tiny.toml") << kTinyRun;
     const auto r = cli({"run", "tiny.toml", "-o", "run", "-q", "-j", "1"});
     ASSERT_EQ(r.code, 0) << r;
     ASSERT_TRUE(fs::exists(root_ / "run" / "dump.lammpstrj")) << r;
   }
-  static void TearDownTestSuite() {
-    std::error_code ec;
-    fs::remove_all(root_, ec);
-  }
+  static void TearDownTestSuite() { dragdem::testing::finish_temp_dir(root_, dragdem::testing::suite_failed()); }
   void SetUp() override {
     if (root_.empty() || !fs::exists(run_dir() / "final.ckpt")) GTEST_SKIP() << "the tiny run failed";
     std::error_code ec;

@@ -23,6 +23,7 @@
 #include "core/error.hpp"
 #include "report/campaign_data.hpp"
 #include "report/report.hpp"
+#include "../support/temp_dir.hpp"
 #include "../support/text.hpp"
 
 namespace dragdem::report {
@@ -289,23 +290,14 @@ using dragdem::testing::slurp;
 class ReportTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    std::string pattern = (fs::temp_directory_path() / "dragdem-report-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
+    dir_ = dragdem::testing::make_temp_dir("report");
     make_campaign(dir_);
     ::testing::internal::CaptureStdout();
     analyze_rc_ = analyze(dir_ / "campaign.sqlite", dir_ / "out");
     analyze_stdout_ = ::testing::internal::GetCapturedStdout();
   }
-  static void TearDownTestSuite() {
-    // DRAGDEM_TEST_KEEP=1 keeps the synthetic campaign and its outputs to look at.
-    if (const char* k = std::getenv("DRAGDEM_TEST_KEEP"); k && *k == '1') {
-      std::printf("kept %s\n", dir_.c_str());
-      return;
-    }
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
+  // DRAGDEM_TEST_KEEP=1 keeps the synthetic campaign and its outputs to look at.
+  static void TearDownTestSuite() { dragdem::testing::finish_temp_dir(dir_, dragdem::testing::suite_failed()); }
   static fs::path out() { return dir_ / "out"; }
   static inline fs::path dir_;
   static inline int analyze_rc_ = -1;
@@ -564,9 +556,7 @@ TEST(ReportPieces, SettingsDefaultsAndWarnings) {
 }
 
 TEST(ReportPieces, NotACampaignDatabaseIsAnError) {
-  std::string pattern = (fs::temp_directory_path() / "dragdem-report-XXXXXX").string();
-  ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-  const fs::path d = pattern;
+  const fs::path d = dragdem::testing::make_temp_dir("report");
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open((d / "x.sqlite").c_str(), &db), SQLITE_OK);
   exec(db, "CREATE TABLE other(a INTEGER)");
@@ -585,16 +575,13 @@ TEST(ReportPieces, NotACampaignDatabaseIsAnError) {
     EXPECT_NE(std::string(e.what()).find("no done cases"), std::string::npos) << e.what();
   }
   EXPECT_THROW(analyze(d / "missing.sqlite", d / "out"), Error);
-  std::error_code ec;
-  fs::remove_all(d, ec);
+  dragdem::testing::finish_temp_dir(d, HasFailure());
 }
 
 TEST(ReportPieces, PlotThatDrawsNothingIsAnError) {
   // One done case too short for any statistics (no means): every figure is
   // skipped, and plot exited 0 as if it had drawn them.
-  std::string pattern = (fs::temp_directory_path() / "dragdem-report-XXXXXX").string();
-  ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-  const fs::path d = pattern;
+  const fs::path d = dragdem::testing::make_temp_dir("report");
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open((d / "one.sqlite").c_str(), &db), SQLITE_OK);
   exec(db, kSchema);
@@ -622,30 +609,24 @@ TEST(ReportPieces, PlotThatDrawsNothingIsAnError) {
     EXPECT_NE(what.find("one.sqlite"), std::string::npos) << what;
     EXPECT_NE(out.find("skipped"), std::string::npos) << out;
   }
-  std::error_code ec;
-  fs::remove_all(d, ec);
+  dragdem::testing::finish_temp_dir(d, HasFailure());
 }
 
 TEST(ReportPieces, CommandLineRunsAnalyze) {
-  std::string pattern = (fs::temp_directory_path() / "dragdem-report-XXXXXX").string();
-  ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-  const fs::path d = pattern;
+  const fs::path d = dragdem::testing::make_temp_dir("report");
   make_campaign(d);
   const std::string cmd = std::string("'") + DRAGDEM_CLI + "' analyze '" + (d / "campaign.sqlite").string() + "' -o '" +
                           (d / "cli").string() + "' > '" + (d / "stdout.txt").string() + "' 2>&1";
   EXPECT_EQ(std::system(cmd.c_str()), 0) << slurp(d / "stdout.txt");
   EXPECT_TRUE(fs::exists(d / "cli" / "table1.csv"));
-  std::error_code ec;
-  fs::remove_all(d, ec);
+  dragdem::testing::finish_temp_dir(d, HasFailure());
 }
 
 TEST(ReportPieces, ChecksWithTooFewVelocitiesAreNotJudged) {
   // Only the lowest velocity left: no constant span and no rise can be seen,
   // and S2's lift peak near v = 12 is out of reach, so these checks have no
   // data rather than a verdict.
-  std::string pattern = (fs::temp_directory_path() / "dragdem-report-partial-XXXXXX").string();
-  ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-  const fs::path d = pattern;
+  const fs::path d = dragdem::testing::make_temp_dir("report-partial");
   make_campaign(d);
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open((d / "campaign.sqlite").c_str(), &db), SQLITE_OK);
@@ -669,8 +650,7 @@ TEST(ReportPieces, ChecksWithTooFewVelocitiesAreNotJudged) {
   }
   EXPECT_EQ(constant, 3);
   EXPECT_EQ(peak, 3);
-  std::error_code ec;
-  fs::remove_all(d, ec);
+  dragdem::testing::finish_temp_dir(d, HasFailure());
 }
 
 }  // namespace

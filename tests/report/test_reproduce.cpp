@@ -23,6 +23,7 @@
 #include "core/error.hpp"
 #include "report/paper_reference.hpp"
 #include "report/report.hpp"
+#include "../support/temp_dir.hpp"
 #include "../support/text.hpp"
 
 #ifndef DRAGDEM_PAPER_TEX
@@ -142,11 +143,7 @@ name = "synthetic-repro"'),('campaign_file','/nowhere/synthetic.toml'),('replica
 
 using dragdem::testing::slurp;
 
-fs::path temp_dir() {
-  std::string pattern = (fs::temp_directory_path() / "dragdem-repro-XXXXXX").string();
-  if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-  return pattern;
-}
+fs::path temp_dir() { return dragdem::testing::make_temp_dir("repro"); }
 
 // The Markdown table row that starts with `prefix` in the section headed `heading`.
 std::string row_after(const std::string& md, const std::string& heading, const std::string& prefix) {
@@ -182,14 +179,7 @@ class ReproduceTest : public ::testing::Test {
     ::testing::internal::GetCapturedStdout();
     md_ = slurp(dir_ / "out" / "REPRODUCTION.md");
   }
-  static void TearDownTestSuite() {
-    if (const char* k = std::getenv("DRAGDEM_TEST_KEEP"); k && *k == '1') {
-      std::printf("kept %s\n", dir_.c_str());
-      return;
-    }
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
+  static void TearDownTestSuite() { dragdem::testing::finish_temp_dir(dir_, dragdem::testing::suite_failed()); }
   static inline fs::path dir_;
   static inline int rc_ = -1;
   static inline std::string md_;
@@ -430,8 +420,7 @@ TEST(ReproduceBadInput, MissingOrForeignDatabaseIsAnError) {
   std::ofstream(d / "text.sqlite") << "not a database at all\n";
   EXPECT_THROW(reproduce(d / "text.sqlite", d / "out"), Error);
   EXPECT_FALSE(fs::exists(d / "out" / "REPRODUCTION.md"));
-  std::error_code ec;
-  fs::remove_all(d, ec);
+  dragdem::testing::finish_temp_dir(d, HasFailure());
 }
 
 int run_cli(const std::string& args, const fs::path& log) {
@@ -459,8 +448,7 @@ TEST(ReproduceBadInput, CommandLine) {
   EXPECT_EQ(run_cli("reproduce " + db + " --out " + out + " --figures /abs", d / "log.txt"), 1);
   EXPECT_NE(slurp(d / "log.txt").find("must be a relative path"), std::string::npos) << slurp(d / "log.txt");
   EXPECT_NE(run_cli("reproduce " + db, d / "log.txt"), 0);  // --out is required
-  std::error_code ec;
-  fs::remove_all(d, ec);
+  dragdem::testing::finish_temp_dir(d, HasFailure());
 }
 
 }  // namespace
