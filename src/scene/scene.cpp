@@ -79,37 +79,22 @@ Intruder intruder_from_json(const nlohmann::json& j) {
   return in;
 }
 
-Scene pour(const BedParams& bed, const Placement& place) {
-  if (bed.diameter_min > bed.diameter_max || bed.diameter_min <= 0)
-    throw Error(fmt::format("bed diameters [{}, {}]: expected 0 < diameter_min <= diameter_max", bed.diameter_min,
-                            bed.diameter_max));
-  Scene sc;
-  add_wall(sc.particles, bed);
+namespace {
 
-  // Predict the surface from the grains' total area at the guessed packing.
+// The surface predicted from the grains' total area at the guessed packing.
+double predicted_surface(const BedParams& bed, const body::ShapeSpec& shape) {
   double grain_area = 0;
   for (int i = 0; i < bed.grains; ++i) {
     const double d = grain_diameter(bed, static_cast<std::uint64_t>(i));
     grain_area += std::numbers::pi * 0.25 * d * d;
   }
-  const double shape_area = body::area(place.shape);
-  sc.expected_surface = bed.wall_diameter + (grain_area + shape_area) / (bed.width * bed.packing_fraction);
+  return bed.wall_diameter + (grain_area + body::area(shape)) / (bed.width * bed.packing_fraction);
+}
 
-  const bool exact = place.surface == body::SurfaceKind::Exact;
-  body::SurfaceDisks disks;
-  body::Box2 env{};
-  if (exact) {
-    env = body::ExactOutline::of(place.shape, place.corner_radius).bounds();
-  } else {
-    disks = body::build_surface_disks(place.shape, place.surface_diameter);
-    env = body::envelope(disks);
-  }
-  Intruder& in = sc.intruder;
-  in.shape = place.shape;
-  in.surface = place.surface;
-  in.corner_radius = place.corner_radius;
-  in.surface_diameter = place.surface_diameter;
-  in.centre = {place.x.value_or(0.25 * bed.width), place.y.value_or(sc.expected_surface - place.depth)};
+// Refuses an intruder (its bounding box `env` about its centre) that would
+// touch the wall, sit above the bed or not fit in the box.
+void check_placement(const Scene& sc, const BedParams& bed, const Placement& place, const body::Box2& env) {
+  const Intruder& in = sc.intruder;
   const std::string where = place.y ? fmt::format("intruder.y = {}", *place.y)
                                     : fmt::format("intruder.depth = {}", place.depth);
   if (in.centre.y + env.ymin < bed.wall_diameter + bed.diameter_max)
@@ -127,28 +112,47 @@ Scene pour(const BedParams& bed, const Placement& place) {
     throw Error(fmt::format("the intruder is {:.3g} d long but the box is only bed.width = {} d wide: use a box at "
                             "least twice the intruder's length",
                             env.xmax - env.xmin, bed.width));
-  if (exact) {
-    // The body's anchor: a kinematic disk at the centre that carries the motion, the checkpoint
-    // and the force sums; too small to touch a grain (they stay outside the outline).
-    ParticleInit p;
-    p.x = in.centre.x;
-    p.y = in.centre.y;
-    p.radius = kAnchorRadius;
-    p.role = Role::Intruder;
-    in.disk_ids.push_back(sc.particles.add(p, bed.density));
-    in.offsets.push_back({0.0, 0.0});
-  }
-  for (const auto& c : disks.centres) {
-    ParticleInit p;
-    p.x = in.centre.x + c.x;
-    p.y = in.centre.y + c.y;
-    p.radius = 0.5 * disks.diameter;
-    p.role = Role::Intruder;
-    in.disk_ids.push_back(sc.particles.add(p, bed.density));
-    in.offsets.push_back(c);
-  }
+}
 
-  // The pour lattice: columns across the box, rows rising from the wall.
+void add_intruder_disk(Scene& sc, const BedParams& bed, Vec2 offset, double radius) {
+  Intruder& in = sc.intruder;
+  ParticleInit p;
+  p.x = in.centre.x + offset.x;
+  p.y = in.centre.y + offset.y;
+  p.radius = radius;
+  p.role = Role::Intruder;
+  in.disk_ids.push_back(sc.particles.add(p, bed.density));
+  in.offsets.push_back(offset);
+}
+
+// The intruder: its surface disks, or for an exact outline its anchor, a
+// kinematic disk at the centre that carries the motion, the checkpoint and
+// the force sums, too small to touch a grain (they stay outside the outline).
+void place_intruder(Scene& sc, const BedParams& bed, const Placement& place) {
+  const bool exact = place.surface == body::SurfaceKind::Exact;
+  body::SurfaceDisks disks;
+  body::Box2 env{};
+  if (exact) {
+    env = body::ExactOutline::of(place.shape, place.corner_radius).bounds();
+  } else {
+    disks = body::build_surface_disks(place.shape, place.surface_diameter);
+    env = body::envelope(disks);
+  }
+  Intruder& in = sc.intruder;
+  in.shape = place.shape;
+  in.surface = place.surface;
+  in.corner_radius = place.corner_radius;
+  in.surface_diameter = place.surface_diameter;
+  in.centre = {place.x.value_or(0.25 * bed.width), place.y.value_or(sc.expected_surface - place.depth)};
+  check_placement(sc, bed, place, env);
+  if (exact) add_intruder_disk(sc, bed, {0.0, 0.0}, kAnchorRadius);
+  for (const auto& c : disks.centres) add_intruder_disk(sc, bed, c, 0.5 * disks.diameter);
+}
+
+// The pour lattice: columns across the box, rows rising from the wall, each
+// site jittered; sites too near the intruder are skipped.
+void pour_grains(Scene& sc, const BedParams& bed, const Placement& place) {
+  const Intruder& in = sc.intruder;
   const double dmax = bed.diameter_max;
   const auto ncol = static_cast<long>(std::floor(bed.width / (1.05 * dmax)));
   if (ncol < 1)
@@ -177,6 +181,19 @@ Scene pour(const BedParams& bed, const Placement& place) {
     sc.particles.add(p, bed.density);
     ++i;
   }
+}
+
+}  // namespace
+
+Scene pour(const BedParams& bed, const Placement& place) {
+  if (bed.diameter_min > bed.diameter_max || bed.diameter_min <= 0)
+    throw Error(fmt::format("bed diameters [{}, {}]: expected 0 < diameter_min <= diameter_max", bed.diameter_min,
+                            bed.diameter_max));
+  Scene sc;
+  add_wall(sc.particles, bed);
+  sc.expected_surface = predicted_surface(bed, place.shape);
+  place_intruder(sc, bed, place);
+  pour_grains(sc, bed, place);
   return sc;
 }
 
