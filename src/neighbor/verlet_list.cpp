@@ -66,89 +66,84 @@ void NeighborBuilder::slots_in_box(double x0, double x1, double y0, double y1,
     }
 }
 
-const std::vector<std::uint32_t>& NeighborBuilder::cell_order(const Particles& ps) {
+void NeighborBuilder::bin_slots(const Particles& ps, std::vector<std::uint32_t>& start) {
   make_grid(ps);
   const std::size_t n = ps.size(), ncells = ncx_ * ncy_;
   cell_of_slot_.resize(n);
-  counts_.assign(ncells + 1, 0);
+  start.assign(ncells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     cell_of_slot_[i] = static_cast<std::uint32_t>(cell_of(ps.x[i], ps.y[i]));
-    ++counts_[cell_of_slot_[i] + 1];
+    ++start[cell_of_slot_[i] + 1];
   }
-  std::partial_sum(counts_.begin(), counts_.end(), counts_.begin());
+  std::partial_sum(start.begin(), start.end(), start.begin());
   order_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) order_[counts_[cell_of_slot_[i]]++] = static_cast<std::uint32_t>(i);
+  fill_.assign(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) order_[fill_[cell_of_slot_[i]]++] = static_cast<std::uint32_t>(i);
+}
+
+const std::vector<std::uint32_t>& NeighborBuilder::cell_order(const Particles& ps) {
+  bin_slots(ps, counts_);
   return order_;
 }
 
-void NeighborBuilder::build(const Particles& ps, VerletList& list) {
-  make_grid(ps);
-  const std::size_t n = ps.size(), ncells = ncx_ * ncy_;
-  // Cell membership of each slot; slots need not be sorted for correctness.
-  cell_of_slot_.resize(n);
-  cell_start_.assign(ncells + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    cell_of_slot_[i] = static_cast<std::uint32_t>(cell_of(ps.x[i], ps.y[i]));
-    ++cell_start_[cell_of_slot_[i] + 1];
-  }
-  std::partial_sum(cell_start_.begin(), cell_start_.end(), cell_start_.begin());
-  order_.resize(n);
-  counts_.assign(cell_start_.begin(), cell_start_.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) order_[counts_[cell_of_slot_[i]]++] = static_cast<std::uint32_t>(i);
-
-  std::uint32_t max_cell = 0;
-  for (std::size_t c = 0; c < ncells; ++c) max_cell = std::max(max_cell, cell_start_[c + 1] - cell_start_[c]);
-  const std::size_t room = 9 * static_cast<std::size_t>(max_cell);  // candidates of one slot, at most
-
+// Writes slot i's partners j > i (pairs within the cutoff) to out, in
+// stencil order, and returns their count. Every candidate is written and
+// only the count decides whether it stays: the tests' outcomes are too
+// irregular for branches. No integer division per cell visited either
+// (a 64-bit idiv for each of the nine cost more than the distance tests).
+std::uint32_t NeighborBuilder::partners_of(const Particles& ps, std::size_t i, Found* __restrict out) const {
   const double W = p_.box_width, half = 0.5 * W, skin = p_.skin;
   const double* __restrict x = ps.x.data();
   const double* __restrict y = ps.y.data();
   const double* __restrict rad = ps.radius.data();
   const Role* __restrict role = ps.role.data();
   const std::uint32_t* __restrict order = order_.data();
-  // Writes slot i's partners j > i (pairs within the cutoff) to out, in
-  // stencil order, and returns their count. Every candidate is written and
-  // only the count decides whether it stays: the tests' outcomes are too
-  // irregular for branches. No integer division per cell visited either
-  // (a 64-bit idiv for each of the nine cost more than the distance tests).
-  auto partners_of = [&](std::size_t i, Found* __restrict out) {
-    const auto nx = static_cast<std::ptrdiff_t>(ncx_);
-    const auto c = static_cast<std::ptrdiff_t>(cell_of_slot_[i]);
-    const std::ptrdiff_t cy = c / nx, cx = c - cy * nx;  // one division per slot, none per cell
-    const bool i_mobile = is_mobile(role[i]);
-    const double xi = x[i], yi = y[i], ri = rad[i];
-    std::uint32_t count = 0;
-    auto visit = [&](std::uint32_t k0, std::uint32_t k1) {
-      for (std::uint32_t k = k0; k < k1; ++k) {
-        const std::uint32_t j = order[k];
-        const double d0 = xi - x[j];
-        const double shift = d0 > half ? W : (d0 < -half ? -W : 0.0);
-        const double delx = xi - (x[j] + shift), dely = yi - y[j];
-        const double cut = ri + rad[j] + skin;
-        const bool keep = (j > i) & (i_mobile | is_mobile(role[j])) & (delx * delx + dely * dely < cut * cut);
-        out[count] = {j, shift};
-        count += keep;
-      }
-    };
-    for (std::ptrdiff_t dy = -1; dy <= 1; ++dy) {
-      const std::ptrdiff_t yy = cy + dy;
-      if (yy < 0 || yy >= static_cast<std::ptrdiff_t>(ncy_)) continue;
-      const auto row = static_cast<std::size_t>(yy * nx);
-      if (cx >= 1 && cx + 1 < nx) {  // three neighbouring cells, one run of slots
-        const std::size_t c0 = row + static_cast<std::size_t>(cx - 1);
-        visit(cell_start_[c0], cell_start_[c0 + 3]);
-        continue;
-      }
-      for (std::ptrdiff_t dx = -1; dx <= 1; ++dx) {
-        std::ptrdiff_t xx = cx + dx;  // periodic in x
-        if (xx < 0) xx += nx;
-        if (xx >= nx) xx -= nx;
-        const std::size_t cc = row + static_cast<std::size_t>(xx);
-        visit(cell_start_[cc], cell_start_[cc + 1]);
-      }
+  const auto nx = static_cast<std::ptrdiff_t>(ncx_);
+  const auto c = static_cast<std::ptrdiff_t>(cell_of_slot_[i]);
+  const std::ptrdiff_t cy = c / nx, cx = c - cy * nx;  // one division per slot, none per cell
+  const bool i_mobile = is_mobile(role[i]);
+  const double xi = x[i], yi = y[i], ri = rad[i];
+  std::uint32_t count = 0;
+  auto visit = [&](std::uint32_t k0, std::uint32_t k1) {
+    for (std::uint32_t k = k0; k < k1; ++k) {
+      const std::uint32_t j = order[k];
+      const double d0 = xi - x[j];
+      const double shift = d0 > half ? W : (d0 < -half ? -W : 0.0);
+      const double delx = xi - (x[j] + shift), dely = yi - y[j];
+      const double cut = ri + rad[j] + skin;
+      const bool keep = (j > i) & (i_mobile | is_mobile(role[j])) & (delx * delx + dely * dely < cut * cut);
+      out[count] = {j, shift};
+      count += keep;
     }
-    return count;
   };
+  for (std::ptrdiff_t dy = -1; dy <= 1; ++dy) {
+    const std::ptrdiff_t yy = cy + dy;
+    if (yy < 0 || yy >= static_cast<std::ptrdiff_t>(ncy_)) continue;
+    const auto row = static_cast<std::size_t>(yy * nx);
+    if (cx >= 1 && cx + 1 < nx) {  // three neighbouring cells, one run of slots
+      const std::size_t c0 = row + static_cast<std::size_t>(cx - 1);
+      visit(cell_start_[c0], cell_start_[c0 + 3]);
+      continue;
+    }
+    for (std::ptrdiff_t dx = -1; dx <= 1; ++dx) {
+      std::ptrdiff_t xx = cx + dx;  // periodic in x
+      if (xx < 0) xx += nx;
+      if (xx >= nx) xx -= nx;
+      const std::size_t cc = row + static_cast<std::size_t>(xx);
+      visit(cell_start_[cc], cell_start_[cc + 1]);
+    }
+  }
+  return count;
+}
+
+void NeighborBuilder::build(const Particles& ps, VerletList& list) {
+  // Cell membership of each slot; slots need not be sorted for correctness.
+  bin_slots(ps, cell_start_);
+  const std::size_t n = ps.size(), ncells = ncx_ * ncy_;
+
+  std::uint32_t max_cell = 0;
+  for (std::size_t c = 0; c < ncells; ++c) max_cell = std::max(max_cell, cell_start_[c + 1] - cell_start_[c]);
+  const std::size_t room = 9 * static_cast<std::size_t>(max_cell);  // candidates of one slot, at most
 
   // One pass over the stencil: each thread collects the pairs of a block of
   // rows into its own buffer, then (once the offsets are known) copies them
@@ -165,7 +160,7 @@ void NeighborBuilder::build(const Particles& ps, VerletList& list) {
     std::size_t used = 0;
     for (std::size_t i = lo; i < hi; ++i) {
       if (found.size() < used + room) found.resize(2 * (used + room));
-      const std::uint32_t count = partners_of(i, found.data() + used);
+      const std::uint32_t count = partners_of(ps, i, found.data() + used);
       used += count;
       list.offset[i + 1] = count;
     }
@@ -186,22 +181,29 @@ void NeighborBuilder::build(const Particles& ps, VerletList& list) {
       list.shift[k] = f.shift;
       ++k;
     }
-    for (std::size_t i = lo; i < hi; ++i) {
-      // Insertion sort: rows are short.
-      for (std::uint32_t a = list.offset[i] + 1; a < list.offset[i + 1]; ++a)
-        for (std::uint32_t b = a; b > list.offset[i] && list.partner[b - 1] > list.partner[b]; --b) {
-          std::swap(list.partner[b - 1], list.partner[b]);
-          std::swap(list.shift[b - 1], list.shift[b]);
-        }
-      const bool i_mobile = is_mobile(ps.role[i]);
-      for (std::uint32_t e = list.offset[i]; e < list.offset[i + 1]; ++e) {
-        const std::uint32_t j = list.partner[e];
-        list.owner[e] = static_cast<std::uint32_t>(i);
-        list.meff[e] =
-            contact::HertzHistory::effective_mass(ps.mass[i], ps.mass[j], i_mobile, is_mobile(ps.role[j]));
+    finish_rows(ps, list, lo, hi);
+  }
+  index_partners(list, n);
+}
+
+void NeighborBuilder::finish_rows(const Particles& ps, VerletList& list, std::size_t lo, std::size_t hi) {
+  for (std::size_t i = lo; i < hi; ++i) {
+    // Insertion sort: rows are short.
+    for (std::uint32_t a = list.offset[i] + 1; a < list.offset[i + 1]; ++a)
+      for (std::uint32_t b = a; b > list.offset[i] && list.partner[b - 1] > list.partner[b]; --b) {
+        std::swap(list.partner[b - 1], list.partner[b]);
+        std::swap(list.shift[b - 1], list.shift[b]);
       }
+    const bool i_mobile = is_mobile(ps.role[i]);
+    for (std::uint32_t e = list.offset[i]; e < list.offset[i + 1]; ++e) {
+      const std::uint32_t j = list.partner[e];
+      list.owner[e] = static_cast<std::uint32_t>(i);
+      list.meff[e] = contact::HertzHistory::effective_mass(ps.mass[i], ps.mass[j], i_mobile, is_mobile(ps.role[j]));
     }
   }
+}
+
+void NeighborBuilder::index_partners(VerletList& list, std::size_t n) {
   const std::size_t m = list.offset[n];
   list.shear.assign(m, contact::Shear{});
   list.touch.assign(m, 0);

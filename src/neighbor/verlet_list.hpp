@@ -63,6 +63,13 @@ class NeighborBuilder {
 
  private:
   void make_grid(const Particles& ps);
+  // A counting sort of the slots by cell: cell_of_slot_, order_, and in
+  // `start` each cell's first position in order_ (size ncells + 1).
+  void bin_slots(const Particles& ps, std::vector<std::uint32_t>& start);
+  // Rows lo..hi of a list whose partners are in place: partners sorted, owners and effective masses set.
+  static void finish_rows(const Particles& ps, VerletList& list, std::size_t lo, std::size_t hi);
+  // The contact arrays and the reverse index of a list whose rows are complete.
+  void index_partners(VerletList& list, std::size_t n);
   std::size_t cell_of(double x, double y) const;
 
   GridParams p_;
@@ -72,10 +79,12 @@ class NeighborBuilder {
   std::vector<std::uint32_t> cell_of_slot_;
   std::vector<std::uint32_t> order_;
   std::vector<std::uint32_t> counts_;
+  std::vector<std::uint32_t> fill_;  // bin_slots' insertion points
   struct Found {
     std::uint32_t j;
     double shift;
   };
+  std::uint32_t partners_of(const Particles& ps, std::size_t i, Found* __restrict out) const;
   std::vector<std::vector<Found>> found_;  // per thread, reused by every build
 };
 
