@@ -287,6 +287,35 @@ TEST(CampaignParse, EveryExactSurfaceCaseHasAStudyCaseThatDiffersOnlyInTheSurfac
   EXPECT_EQ(beds.size(), 5u);  // one per shape; the grains settle around the body
 }
 
+// Issue 18's finite-size series takes its W = 100, h = 30 points from the
+// study: W50's cases with the study's box (width 100, 7000 grains) and its
+// maximum travel (40 d at v = 0.5, 80 d faster) must be the study's velocity
+// cases key for key, or tools/finite-size would mix two configurations.
+TEST(CampaignParse, FiniteSizeW100IsTheStudysOwnCases) {
+  const auto fs_cp = campaign::load_campaign(kExamples / "finite-size.toml");
+  const auto study = campaign::load_campaign(kExamples / "study.toml");
+  std::map<std::string, std::string> study_spec;
+  for (const auto& c : study.cases)
+    if (c.series == "velocity" && c.depth == 30.0)
+      study_spec[c.shape + " v=" + std::to_string(c.velocity) + " mu=" + std::to_string(c.mu)] = c.spec;
+  int compared = 0;
+  for (const auto& c : fs_cp.cases) {
+    EXPECT_NE(c.series, "W100") << "W100 is the study's: " << case_label(c);
+    if (c.series != "W50") continue;
+    // Where the beds are kept is no part of the physics.
+    std::string spec = std::regex_replace(c.spec, std::regex("bed\\.cache = [^\n]*\n"), "");
+    spec = std::regex_replace(spec, std::regex("bed\\.width = 50\n"), "bed.width = 100\n");
+    spec = std::regex_replace(spec, std::regex("bed\\.grains = 3500\n"), "bed.grains = 7000\n");
+    spec = std::regex_replace(spec, std::regex("intruder\\.travel = 40\n"),
+                              c.velocity == 0.5 ? "intruder.travel = 40\n" : "intruder.travel = 80\n");
+    const std::string key = c.shape + " v=" + std::to_string(c.velocity) + " mu=" + std::to_string(c.mu);
+    ASSERT_TRUE(study_spec.count(key)) << key << " has no study case";
+    EXPECT_EQ(spec, study_spec[key]) << key;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 12);
+}
+
 TEST(CampaignParse, ReplicasGetTheirOwnSeedsAndBeds) {
   const std::string text = R"(
 [campaign]

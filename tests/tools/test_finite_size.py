@@ -20,11 +20,11 @@ SYSTEMS = {"W50": (50, 30), "W100": (100, 30), "W200": (200, 30), "h10": (100, 1
            "h105": (100, 105)}
 
 
-def make_db(path):
+def make_db(path, systems=SYSTEMS, name_of=lambda series: series):
     con = sqlite3.connect(path)
     con.execute("CREATE TABLE cases(series TEXT, shape TEXT, mu REAL, velocity REAL, depth REAL, status TEXT,"
                 " summary TEXT)")
-    for series, (W, h) in SYSTEMS.items():
+    for series, (W, h) in systems.items():
         for shape in ("S1", "S3", "S6", "S7"):
             for v in (0.5, 2.0, 12.0):
                 fd = 100.0 + (W / 25.0 if shape == "S1" else 0.0)   # S1 - S6 = W / 25, error 1.41
@@ -33,7 +33,7 @@ def make_db(path):
                                "N": {"mean": 15.0, "stderr": 0.2}},
                      "steady_state": {"reached": True}, "depth": h + 0.3, "stop": {"travel": 40}}
                 con.execute("INSERT INTO cases VALUES (?, ?, 0.1, ?, ?, 'done', ?)",
-                            (series, shape, v, float(h), json.dumps(s)))
+                            (name_of(series), shape, v, float(h), json.dumps(s)))
     con.commit()
     con.close()
 
@@ -71,7 +71,34 @@ class FiniteSize(unittest.TestCase):
         if importlib.util.find_spec("matplotlib"):
             self.assertTrue(os.path.getsize(os.path.join(self.out, "figures", "finite_size_width.png")) > 1000)
 
+    def test_w100_from_the_study(self):
+        # The finite-size campaign without W100; the study's velocity cases (one other
+        # shape and velocity beside, which must be left out) give it.
+        make_db(self.db, {k: v for k, v in SYSTEMS.items() if k != "W100"})
+        study = os.path.join(self.dir.name, "study.sqlite")
+        make_db(study, {"W100": SYSTEMS["W100"]}, name_of=lambda series: "velocity")
+        con = sqlite3.connect(study)
+        con.execute("INSERT INTO cases SELECT series, 'S2', mu, velocity, depth, status, summary FROM cases LIMIT 1")
+        con.execute("INSERT INTO cases SELECT series, shape, mu, 4.0, depth, status, summary FROM cases LIMIT 1")
+        con.commit()
+        con.close()
+        p = self.run_tool(self.db, self.out, "--study", study)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        with open(os.path.join(self.out, "tables", "finite_size.csv")) as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual(len(rows), 6 * 4 * 3)
+        self.assertEqual(sum(1 for r in rows if r["W"] == "100" and r["h"] == "30"), 12)
+        report = open(os.path.join(self.out, "REPORT.md")).read()
+        self.assertIn("the study's own cases", report)
+        self.assertIn("--study " + study, report)
+        # Without it, W = 100 at h = 30 is missing from the width series.
+        p = self.run_tool(self.db, os.path.join(self.dir.name, "alone"))
+        self.assertEqual(p.returncode, 0, p.stderr)
+        with open(os.path.join(self.dir.name, "alone", "tables", "finite_size.csv")) as f:
+            self.assertEqual(len(list(csv.DictReader(f))), 5 * 4 * 3)
+
     def test_bad_input_is_refused(self):
+        self.assertEqual(self.run_tool(self.db, self.out, "--study").returncode, 1)
         self.assertEqual(self.run_tool(os.path.join(self.dir.name, "none.sqlite"), self.out).returncode, 1)
         con = sqlite3.connect(self.db)
         con.execute("CREATE TABLE cases(series TEXT, shape TEXT, mu REAL, velocity REAL, depth REAL, status TEXT,"
