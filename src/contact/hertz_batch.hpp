@@ -1,11 +1,10 @@
 #pragma once
-// The same contact law as HertzHistory::evaluate, over a batch of touching
-// pairs in structure-of-arrays form, written without branches so the
-// compiler evaluates several contacts per SIMD instruction. Every lane does
-// exactly the scalar law's operations (IEEE square roots and divisions are
-// correctly rounded in SIMD too, and -ffp-contract=off forbids fused
-// multiply-adds), so the results are bit-identical to the scalar law and to
-// LAMMPS; tests/contact checks this on random contacts.
+// The contact law (hertz_law.hpp) over a batch of touching pairs in
+// structure-of-arrays form, one contact per loop iteration, which the
+// compiler turns into several contacts per SIMD instruction. The law is the
+// one the scalar HertzHistory runs, with its selects instead of branches, so
+// the results are bit-identical to it and to LAMMPS; tests/contact checks
+// this on random contacts.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
