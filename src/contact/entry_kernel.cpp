@@ -28,7 +28,9 @@ bool scalar_touching(const HertzHistory& law, const EntryArrays& a, std::uint32_
 // UBSan stays out of the intrinsic kernels: under GCC 12's
 // -fsanitize=undefined, lanes 2 and 3 of some of the kernel's stores come out
 // zero (test_entry_kernel fails), while the same code passes in release,
-// at -O2, under ASan and under clang 14's -fsanitize=undefined.
+// at -O2, under ASan and under clang 14's -fsanitize=undefined. (hertz_law,
+// inlined into the kernels, keeps its few UBSan reference checks; the
+// sanitizer suite passes with them.)
 #define DRAGDEM_AVX2 __attribute__((target("avx2"), no_sanitize("undefined")))
 
 // Rows a..d become columns: a = (a0, b0, c0, d0), b = (a1, b1, c1, d1), ...
@@ -44,9 +46,14 @@ DRAGDEM_AVX2 inline void transpose(__m256d& a, __m256d& b, __m256d& c, __m256d& 
 // U AVX2 registers acting as one vector of 4U doubles: the kernel below
 // runs U blocks of four entries side by side, so the long chain of square
 // roots and divisions of one block overlaps with the others'. Each operator
-// is one IEEE operation per lane.
+// is one IEEE operation per lane: the lane type of hertz_law.hpp. A mask is
+// a Vec whose lanes are all ones or all zeros.
 template <int U>
 struct Vec {
+  Vec() = default;
+  DRAGDEM_AVX2 explicit Vec(double x) {
+    for (int u = 0; u < U; ++u) v[u] = _mm256_set1_pd(x);
+  }
   __m256d v[U];
 };
 #define DRAGDEM_VEC_OP(op, intr)                                              \
@@ -62,12 +69,18 @@ DRAGDEM_VEC_OP(*, _mm256_mul_pd)
 DRAGDEM_VEC_OP(/, _mm256_div_pd)
 DRAGDEM_VEC_OP(&, _mm256_and_pd)
 #undef DRAGDEM_VEC_OP
-template <int U>
-DRAGDEM_AVX2 inline Vec<U> splat(double x) {
-  Vec<U> r;
-  for (int u = 0; u < U; ++u) r.v[u] = _mm256_set1_pd(x);
-  return r;
-}
+// Comparisons with C++'s NaN semantics: ordered for < and >, unordered for !=.
+#define DRAGDEM_VEC_CMP(op, pred)                                             \
+  template <int U>                                                            \
+  DRAGDEM_AVX2 inline Vec<U> operator op(const Vec<U>& a, const Vec<U>& b) { \
+    Vec<U> r;                                                                 \
+    for (int u = 0; u < U; ++u) r.v[u] = _mm256_cmp_pd(a.v[u], b.v[u], pred); \
+    return r;                                                                 \
+  }
+DRAGDEM_VEC_CMP(<, _CMP_LT_OQ)
+DRAGDEM_VEC_CMP(>, _CMP_GT_OQ)
+DRAGDEM_VEC_CMP(!=, _CMP_NEQ_UQ)
+#undef DRAGDEM_VEC_CMP
 template <int U>
 DRAGDEM_AVX2 inline Vec<U> sqrt(const Vec<U>& a) {
   Vec<U> r;
@@ -92,13 +105,6 @@ DRAGDEM_AVX2 inline Vec<U> min(const Vec<U>& a, const Vec<U>& b) {
   for (int u = 0; u < U; ++u) r.v[u] = _mm256_min_pd(a.v[u], b.v[u]);
   return r;
 }
-// A lane mask (all ones or all zeros) from a comparison predicate _CMP_*.
-template <int Pred, int U>
-DRAGDEM_AVX2 inline Vec<U> compare(const Vec<U>& a, const Vec<U>& b) {
-  Vec<U> r;
-  for (int u = 0; u < U; ++u) r.v[u] = _mm256_cmp_pd(a.v[u], b.v[u], Pred);
-  return r;
-}
 // mask ? a : b, lane by lane.
 template <int U>
 DRAGDEM_AVX2 inline Vec<U> select(const Vec<U>& mask, const Vec<U>& a, const Vec<U>& b) {
@@ -106,14 +112,20 @@ DRAGDEM_AVX2 inline Vec<U> select(const Vec<U>& mask, const Vec<U>& a, const Vec
   for (int u = 0; u < U; ++u) r.v[u] = _mm256_blendv_pd(b.v[u], a.v[u], mask.v[u]);
   return r;
 }
+// mask ? a : +0.0, lane by lane: one and instead of a blend.
+template <int U>
+DRAGDEM_AVX2 inline Vec<U> masked(const Vec<U>& mask, const Vec<U>& a) {
+  return mask & a;
+}
 
-// The touching entries idx[0..4U): HertzHistory::evaluate's operations in
-// its order, its branches as selects.
+// The touching entries idx[0..4U): gathered into lanes, run through
+// hertz_law, scattered back.
 template <bool Update, bool LimitDamping, int U>
 DRAGDEM_AVX2 inline bool avx2_step(const ContactParams& p, double dt, const EntryArrays& a,
                                    const std::uint32_t* idx, double limit) {
   using V = Vec<U>;
-  V delx, dely, vrx, vry, wi, radi, wj, radj, meff, s1, s2;
+  LawInput<V> in;
+  V s1, s2;
   for (int u = 0; u < U; ++u) {
     const std::uint32_t* kb = idx + 4 * u;
     // Lane m holds entry kb[m]. Adding (shift, -0, -0, -0) to j's
@@ -129,9 +141,9 @@ DRAGDEM_AVX2 inline bool avx2_step(const ContactParams& p, double dt, const Entr
     }
     transpose(d[0], d[1], d[2], d[3]);
     transpose(q[0], q[1], q[2], q[3]);
-    delx.v[u] = d[0], dely.v[u] = d[1], vrx.v[u] = d[2], vry.v[u] = d[3];
-    wi.v[u] = q[0], radi.v[u] = q[1], wj.v[u] = q[2], radj.v[u] = q[3];
-    meff.v[u] = _mm256_set_pd(a.meff[kb[3]], a.meff[kb[2]], a.meff[kb[1]], a.meff[kb[0]]);
+    in.delx.v[u] = d[0], in.dely.v[u] = d[1], in.vrx.v[u] = d[2], in.vry.v[u] = d[3];
+    in.wi.v[u] = q[0], in.radi.v[u] = q[1], in.wj.v[u] = q[2], in.radj.v[u] = q[3];
+    in.meff.v[u] = _mm256_set_pd(a.meff[kb[3]], a.meff[kb[2]], a.meff[kb[1]], a.meff[kb[0]]);
     const __m256d sh0 = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(&a.shear[kb[0]].x)),
                                              _mm_loadu_pd(&a.shear[kb[1]].x), 1);  // x0 y0 x1 y1
     const __m256d sh1 = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(&a.shear[kb[2]].x)),
@@ -139,61 +151,12 @@ DRAGDEM_AVX2 inline bool avx2_step(const ContactParams& p, double dt, const Entr
     s1.v[u] = _mm256_permute4x64_pd(_mm256_unpacklo_pd(sh0, sh1), 0xD8);
     s2.v[u] = _mm256_permute4x64_pd(_mm256_unpackhi_pd(sh0, sh1), 0xD8);
   }
-  const V kn = splat<U>(p.kn), kt = splat<U>(p.kt), gn = splat<U>(p.gamma_n), gt = splat<U>(p.gamma_t);
-  const V mu = splat<U>(p.mu), zero = splat<U>(0.0), one = splat<U>(1.0);
-
-  const V rsq = delx * delx + dely * dely;
-  const V radsum = radi + radj;
-
-  const V r = sqrt(rsq);
-  const V rinv = one / r;
-  const V rsqinv = one / rsq;
-  const V vnnr = vrx * delx + vry * dely;
-  const V vt1 = vrx - delx * vnnr * rsqinv;
-  const V vt2 = vry - dely * vnnr * rsqinv;
-  const V wr3 = (radi * wi + radj * wj) * rinv;
-
-  const V damp = meff * gn * vnnr * rsqinv;
-  V ccel = kn * (radsum - r) * rinv - damp;
-  const V polyhertz = sqrt((radsum - r) * radi * radj / radsum);
-  ccel = ccel * polyhertz;
-  if constexpr (LimitDamping) ccel = select(compare<_CMP_LT_OQ>(ccel, zero), zero, ccel);
-
-  const V vtr1 = vt1 + dely * wr3;
-  const V vtr2 = vt2 - delx * wr3;
-  if constexpr (Update) {
-    s1 = s1 + vtr1 * splat<U>(dt);
-    s2 = s2 + vtr2 * splat<U>(dt);
-  }
-  // The scalar law tests sqrt(shr2) against 0 only; a correctly rounded
-  // square root is 0 exactly when its argument is.
-  const V shr2 = s1 * s1 + s2 * s2;
-  if constexpr (Update) {
-    const V rsht = (s1 * delx + s2 * dely) * rsqinv;
-    s1 = s1 - rsht * delx;
-    s2 = s2 - rsht * dely;
-  }
-
-  const V mgt = meff * gt;
-  V fs1 = -polyhertz * (kt * s1 + mgt * vtr1);
-  V fs2 = -polyhertz * (kt * s2 + mgt * vtr2);
-
-  const V fs = sqrt(fs1 * fs1 + fs2 * fs2);
-  const V fn = mu * fabs(ccel * r);
-  const V cap = compare<_CMP_GT_OQ>(fs, fn);
-  const V rescale = cap & compare<_CMP_NEQ_UQ>(shr2, zero);
-  const V ratio = fn / fs;
-  s1 = select(rescale, ratio * (s1 + mgt * vtr1 / kt) - mgt * vtr1 / kt, s1);
-  s2 = select(rescale, ratio * (s2 + mgt * vtr2 / kt) - mgt * vtr2 / kt, s2);
-  fs1 = select(cap, rescale & (fs1 * ratio), fs1);
-  fs2 = select(cap, rescale & (fs2 * ratio), fs2);
-
-  V fx = delx * ccel + fs1;
-  V fy = dely * ccel + fs2;
-  V tor = rinv * (delx * fs2 - dely * fs1);
+  const V rsq = in.delx * in.delx + in.dely * in.dely;
+  LawForce<V> f =
+      hertz_law(LawConstants<V>(p, dt), Update, LimitDamping, in, disk_geometry(rsq, in.radi, in.radj), s1, s2);
   // The overlap guard without a square root: overlap > limit * min(ri, rj).
-  const V r_min = radsum - splat<U>(limit) * min(radi, radj);
-  const V exceeded = compare<_CMP_LT_OQ>(rsq, r_min * r_min);
+  const V r_min = (in.radi + in.radj) - V(limit) * min(in.radi, in.radj);
+  const V exceeded = rsq < r_min * r_min;
 
   int any = 0;
   for (int u = 0; u < U; ++u) {
@@ -205,10 +168,10 @@ DRAGDEM_AVX2 inline bool avx2_step(const ContactParams& p, double dt, const Entr
     _mm_storeu_pd(&a.shear[kb[2]].x, _mm256_castpd256_pd128(s23));
     _mm_storeu_pd(&a.shear[kb[3]].x, _mm256_extractf128_pd(s23, 1));
     __m256d pad = _mm256_setzero_pd();
-    transpose(fx.v[u], fy.v[u], tor.v[u], pad);  // now one (fx, fy, tor, 0) per entry
-    _mm256_store_pd(&a.force[kb[0]].fx, fx.v[u]);
-    _mm256_store_pd(&a.force[kb[1]].fx, fy.v[u]);
-    _mm256_store_pd(&a.force[kb[2]].fx, tor.v[u]);
+    transpose(f.fx.v[u], f.fy.v[u], f.tor.v[u], pad);  // now one (fx, fy, tor, 0) per entry
+    _mm256_store_pd(&a.force[kb[0]].fx, f.fx.v[u]);
+    _mm256_store_pd(&a.force[kb[1]].fx, f.fy.v[u]);
+    _mm256_store_pd(&a.force[kb[2]].fx, f.tor.v[u]);
     _mm256_store_pd(&a.force[kb[3]].fx, pad);
     for (int m = 0; m < 4; ++m) a.touch[kb[m]] = 1;
     any |= _mm256_movemask_pd(exceeded.v[u]);

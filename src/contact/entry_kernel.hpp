@@ -2,17 +2,16 @@
 // The contact law straight over neighbour-list entries, in two steps per
 // chunk of entries: select_touching tests every entry's pair and lists the
 // touching ones (clearing the history of pairs that came apart), then
-// evaluate_touching runs HertzHistory's law over the listed entries, four
-// per AVX2 instruction (eight side by side), reading both particles through
-// the entry's indices and writing each entry's history, force and touch flag
-// in place. Nothing is staged into a batch and copied back.
+// evaluate_touching runs the law (hertz_law.hpp) over the listed entries,
+// four per AVX2 instruction (eight side by side), reading both particles
+// through the entry's indices and writing each entry's history, force and
+// touch flag in place. Nothing is staged into a batch and copied back.
 //
-// Every lane does the scalar law's operations in its order (IEEE square
-// roots and divisions are correctly rounded in SIMD too, and no fused
-// multiply-adds are used), so the results are bit-identical to
-// HertzHistory::evaluate and to LAMMPS; tests/contact/test_entry_kernel.cpp
-// checks this on random entries, and tests/engine the whole trajectory
-// against the portable staged path (contact/hertz_batch.hpp).
+// The lanes run the very law HertzHistory runs, instantiated for AVX2
+// registers, so the results are bit-identical to HertzHistory::evaluate and
+// to LAMMPS; tests/contact/test_entry_kernel.cpp checks this on random
+// entries, and tests/engine the whole trajectory against the portable staged
+// path (contact/hertz_batch.hpp).
 #include <cstddef>
 #include <cstdint>
 
