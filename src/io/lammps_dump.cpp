@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <string_view>
@@ -156,8 +157,40 @@ class DumpParser {
     hi = number(t[1], "box bound");
   }
 
-  DumpFrameData frame() {
-    DumpFrameData f;
+  // Which column feeds which vector.
+  enum Target { kIgnore, kId, kType, kX, kXs, kY, kYs, kRadius, kDiameter, kVx, kVy, kOmega, kFx, kFy };
+
+  static Target known(const std::string& name) {
+    static const std::pair<const char*, Target> kNames[] = {
+        {"id", kId},         {"type", kType},         {"x", kX},   {"xu", kX},   {"xs", kXs},
+        {"y", kY},           {"yu", kY},              {"ys", kYs}, {"radius", kRadius},
+        {"diameter", kDiameter}, {"vx", kVx},         {"vy", kVy}, {"omegaz", kOmega},
+        {"fx", kFx},         {"fy", kFy}};
+    for (const auto& [key, t] : kNames)
+      if (name == key) return t;
+    return kIgnore;
+  }
+  // Scaled coordinates and diameters fill the same vector as x, y and radius.
+  static Target group(Target t) { return t == kXs ? kX : t == kYs ? kY : t == kDiameter ? kRadius : t; }
+
+  // The target of each column: the first of x / xu / xs (and y..., radius /
+  // diameter) that appears wins.
+  std::vector<Target> column_targets(const std::vector<std::string>& columns) const {
+    std::vector<Target> target(columns.size(), kIgnore);
+    std::vector<bool> taken(kFy + 1, false);
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      const Target t = known(columns[c]);
+      if (t == kIgnore || taken[group(t)]) continue;
+      taken[group(t)] = true;
+      target[c] = t;
+    }
+    if (!taken[kId] || !taken[kX] || !taken[kY])
+      fail("the ATOMS line needs an id column and x and y coordinates (x/xu/xs, y/yu/ys)");
+    return target;
+  }
+
+  // TIMESTEP, NUMBER OF ATOMS, BOX BOUNDS and the ATOMS line; returns the number of atoms.
+  std::size_t header(DumpFrameData& f) {
     if (line_.substr(0, 14) != "ITEM: TIMESTEP")
       fail(fmt::format("expected 'ITEM: TIMESTEP', found '{}'", line_));
     require_line("the timestep");
@@ -179,131 +212,63 @@ class DumpParser {
     bounds(f.zlo, f.zhi, "z");
     expect_item("ATOMS");
     for (auto w : split_ws(line_.substr(11))) f.columns.emplace_back(w);
+    return static_cast<std::size_t>(n);
+  }
 
-    // Which column feeds which vector.
-    enum Target {
-      kIgnore,
-      kId,
-      kType,
-      kX,
-      kXs,
-      kY,
-      kYs,
-      kRadius,
-      kDiameter,
-      kVx,
-      kVy,
-      kOmega,
-      kFx,
-      kFy
+  // Sizes the vectors some column feeds; the others stay empty.
+  static void allocate(DumpFrameData& f, const std::vector<Target>& target, std::size_t count) {
+    const std::pair<std::vector<double>*, Target> reals[] = {{&f.x, kX},   {&f.y, kY},         {&f.radius, kRadius},
+                                                             {&f.vx, kVx}, {&f.vy, kVy},       {&f.omega, kOmega},
+                                                             {&f.fx, kFx}, {&f.fy, kFy}};
+    auto fed = [&](Target t) {
+      return std::any_of(target.begin(), target.end(), [&](Target u) { return u != kIgnore && group(u) == t; });
     };
-    std::vector<Target> target(f.columns.size(), kIgnore);
-    // The first of x / xu / xs (and y..., radius / diameter) that appears wins.
-    auto known = [](const std::string& name) {
-      static const std::pair<const char*, Target> kNames[] = {
-          {"id", kId},         {"type", kType},
-          {"x", kX},           {"xu", kX},
-          {"xs", kXs},         {"y", kY},
-          {"yu", kY},          {"ys", kYs},
-          {"radius", kRadius}, {"diameter", kDiameter},
-          {"vx", kVx},         {"vy", kVy},
-          {"omegaz", kOmega},  {"fx", kFx},
-          {"fy", kFy}};
-      for (const auto& [key, t] : kNames)
-        if (name == key) return t;
-      return kIgnore;
-    };
-    auto group = [](Target t) {
-      return t == kXs ? kX : t == kYs ? kY : t == kDiameter ? kRadius : t;
-    };
-    std::vector<bool> taken(kFy + 1, false);
-    for (std::size_t c = 0; c < f.columns.size(); ++c) {
-      const Target t = known(f.columns[c]);
-      if (t == kIgnore || taken[group(t)]) continue;
-      taken[group(t)] = true;
-      target[c] = t;
-    }
-    const bool has_id = taken[kId], has_x = taken[kX], has_y = taken[kY];
-    if (!has_id || !has_x || !has_y)
-      fail("the ATOMS line needs an id column and x and y coordinates (x/xu/xs, y/yu/ys)");
-    const auto count = static_cast<std::size_t>(n);
-    auto prepare = [&](auto& v, Target t) {
-      for (Target u : target)
-        if (u == t || (t == kX && u == kXs) || (t == kY && u == kYs) ||
-            (t == kRadius && u == kDiameter)) {
-          v.resize(count);
-          return;
-        }
-    };
-    prepare(f.id, kId);
-    prepare(f.type, kType);
-    prepare(f.x, kX);
-    prepare(f.y, kY);
-    prepare(f.radius, kRadius);
-    prepare(f.vx, kVx);
-    prepare(f.vy, kVy);
-    prepare(f.omega, kOmega);
-    prepare(f.fx, kFx);
-    prepare(f.fy, kFy);
+    if (fed(kId)) f.id.resize(count);
+    if (fed(kType)) f.type.resize(count);
+    for (const auto& [v, t] : reals)
+      if (fed(t)) v->resize(count);
+  }
 
-    for (std::size_t i = 0; i < count; ++i) {
-      if (!next_line())
-        fail(fmt::format("file ends after {} of the {} atoms of timestep {} (truncated file?)", i,
-                         count, f.timestep));
-      const auto t = split_ws(line_);
-      if (t.size() != f.columns.size())
-        fail(fmt::format("{} fields where the ATOMS line has {} columns{}", t.size(),
-                         f.columns.size(), pos_ >= text_.size() ? " (truncated file?)" : ""));
-      for (std::size_t c = 0; c < t.size(); ++c) {
-        const std::string& name = f.columns[c];
-        switch (target[c]) {
-          case kIgnore:
-            break;
-          case kId:
-            f.id[i] = integer(t[c], name);
-            break;
-          case kType: {
-            const std::int64_t v = integer(t[c], name);
-            if (v < -(1 << 30) || v > (1 << 30)) fail(fmt::format("type {} out of range", v));
-            f.type[i] = static_cast<int>(v);
-            break;
-          }
-          case kX:
-            f.x[i] = number(t[c], name);
-            break;
-          case kXs:
-            f.x[i] = f.xlo + number(t[c], name) * (f.xhi - f.xlo);
-            break;
-          case kY:
-            f.y[i] = number(t[c], name);
-            break;
-          case kYs:
-            f.y[i] = f.ylo + number(t[c], name) * (f.yhi - f.ylo);
-            break;
-          case kRadius:
-            f.radius[i] = number(t[c], name);
-            break;
-          case kDiameter:
-            f.radius[i] = 0.5 * number(t[c], name);
-            break;
-          case kVx:
-            f.vx[i] = number(t[c], name);
-            break;
-          case kVy:
-            f.vy[i] = number(t[c], name);
-            break;
-          case kOmega:
-            f.omega[i] = number(t[c], name);
-            break;
-          case kFx:
-            f.fx[i] = number(t[c], name);
-            break;
-          case kFy:
-            f.fy[i] = number(t[c], name);
-            break;
+  // Atom i's line into the frame's vectors.
+  void atom(DumpFrameData& f, const std::vector<Target>& target, std::size_t i, std::size_t count) {
+    if (!next_line())
+      fail(fmt::format("file ends after {} of the {} atoms of timestep {} (truncated file?)", i, count, f.timestep));
+    const auto t = split_ws(line_);
+    if (t.size() != f.columns.size())
+      fail(fmt::format("{} fields where the ATOMS line has {} columns{}", t.size(), f.columns.size(),
+                       pos_ >= text_.size() ? " (truncated file?)" : ""));
+    for (std::size_t c = 0; c < t.size(); ++c) {
+      const std::string& name = f.columns[c];
+      switch (target[c]) {
+        case kIgnore: break;
+        case kId: f.id[i] = integer(t[c], name); break;
+        case kType: {
+          const std::int64_t v = integer(t[c], name);
+          if (v < -(1 << 30) || v > (1 << 30)) fail(fmt::format("type {} out of range", v));
+          f.type[i] = static_cast<int>(v);
+          break;
         }
+        case kX: f.x[i] = number(t[c], name); break;
+        case kXs: f.x[i] = f.xlo + number(t[c], name) * (f.xhi - f.xlo); break;
+        case kY: f.y[i] = number(t[c], name); break;
+        case kYs: f.y[i] = f.ylo + number(t[c], name) * (f.yhi - f.ylo); break;
+        case kRadius: f.radius[i] = number(t[c], name); break;
+        case kDiameter: f.radius[i] = 0.5 * number(t[c], name); break;
+        case kVx: f.vx[i] = number(t[c], name); break;
+        case kVy: f.vy[i] = number(t[c], name); break;
+        case kOmega: f.omega[i] = number(t[c], name); break;
+        case kFx: f.fx[i] = number(t[c], name); break;
+        case kFy: f.fy[i] = number(t[c], name); break;
       }
     }
+  }
+
+  DumpFrameData frame() {
+    DumpFrameData f;
+    const std::size_t count = header(f);
+    const std::vector<Target> target = column_targets(f.columns);
+    allocate(f, target, count);
+    for (std::size_t i = 0; i < count; ++i) atom(f, target, i, count);
     return f;
   }
 
