@@ -789,11 +789,9 @@ echo "fake: done"
   return p;
 }
 
-TEST_F(Sweep, FailedCasesAreRecordedWithTheirLogAndRetried) {
-  spit(dir / "c.toml", R"([campaign]
-name = "fake"
-output = "out"
-replicas = 2
+// dir/c.toml: S3 at v = 1 and 2 with `replicas` replicas, run by the fake binary.
+campaign::SweepOptions fake_sweep(const fs::path& dir, int replicas, AtTwo at_two) {
+  spit(dir / "c.toml", "[campaign]\nname = \"fake\"\noutput = \"out\"\nreplicas = " + std::to_string(replicas) + R"(
 [base]
 run.seed = 1
 bed.cache = ""
@@ -811,7 +809,12 @@ depths = [4]
   campaign::SweepOptions opt;
   opt.jobs = 2;
   opt.quiet = true;
-  opt.program = fake_program(dir);
+  opt.program = fake_program(dir, at_two);
+  return opt;
+}
+
+TEST_F(Sweep, FailedCasesAreRecordedWithTheirLogAndRetried) {
+  const auto opt = fake_sweep(dir, 2, AtTwo::Fail);
   EXPECT_EQ(campaign::run_sweep(dir / "c.toml", opt), 2) << "a failed case makes the sweep's exit code non-zero";
   {
     Db d(db());
@@ -844,27 +847,7 @@ depths = [4]
 // done cases without a steady state, and only those, keeping the old summary
 // in the events table.
 TEST_F(Sweep, RerunUnsteadyRunsOnlyTheCasesWithoutASteadyStateAgain) {
-  spit(dir / "c.toml", R"([campaign]
-name = "fake"
-output = "out"
-[base]
-run.seed = 1
-bed.cache = ""
-bed.width = 20
-bed.grains = 250
-intruder.length_x = 4
-intruder.length_y = 4
-[[grid]]
-name = "v"
-shapes = ["S3"]
-mu = [0.1]
-velocities = [1, 2]
-depths = [4]
-)");
-  campaign::SweepOptions opt;
-  opt.jobs = 2;
-  opt.quiet = true;
-  opt.program = fake_program(dir, AtTwo::Unsteady);
+  auto opt = fake_sweep(dir, 1, AtTwo::Unsteady);
   ASSERT_EQ(campaign::run_sweep(dir / "c.toml", opt), 0);
   EXPECT_EQ(Db(db()).count("SELECT count(*) FROM cases WHERE status = 'done' AND steady = 0"), 1);
   ASSERT_EQ(campaign::run_sweep(dir / "c.toml", opt), 0);
