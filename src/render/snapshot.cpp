@@ -10,6 +10,7 @@
 #include <numbers>
 #include <unordered_map>
 
+#include "body/exact_outline.hpp"
 #include "config/config.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
@@ -87,6 +88,7 @@ std::optional<body::ShapeSpec> drawable_shape(const scene::Intruder& in) {
   return in.shape;
 }
 
+
 scene::Intruder intruder_of(const RunInfo& run) {
   try {
     return scene::intruder_from_json(run.final_state.meta.at("intruder"));
@@ -96,6 +98,12 @@ scene::Intruder intruder_of(const RunInfo& run) {
 }
 
 }  // namespace
+
+std::vector<Vec2> drawn_outline(const scene::Intruder& in) {
+  if (!drawable_shape(in)) return {};
+  if (in.surface == body::SurfaceKind::Exact) return body::ExactOutline::of(in.shape, in.corner_radius).sample(8);
+  return body::outline(in.shape);
+}
 
 RunInfo read_run(const fs::path& run_dir) {
   if (!fs::exists(run_dir)) throw Error(fmt::format("run directory '{}' does not exist", run_dir.string()));
@@ -139,6 +147,7 @@ Frame frame_from_checkpoint(const RunInfo& run) {
   f.centre = centroid_of(in, f.x, f.y, f.box_width, [&](std::uint32_t id) { return ps.index_of_id(id); });
   f.intruder_speed = intruder_speed_of(f);
   f.shape = drawable_shape(in);
+  f.outline = drawn_outline(in);
   return f;
 }
 
@@ -194,6 +203,7 @@ Frame frame_from_dump(const RunInfo& run, const io::DumpFrameData& d, const fs::
   f.centre = centroid_of(in, f.x, f.y, f.box_width, [&](std::uint32_t id) { return row_of_id.at(id); });
   f.intruder_speed = intruder_speed_of(f);
   f.shape = drawable_shape(in);
+  f.outline = drawn_outline(in);
   return f;
 }
 
@@ -322,8 +332,8 @@ void draw_disks(cairo_t* cr, const Frame& f, const Region& r, double vmax, const
 }
 
 void draw_outline(cairo_t* cr, const Frame& f, const Region& r, const Style& st) {
-  if (!f.shape) return;
-  const auto pts = body::outline(*f.shape);
+  if (!f.shape || f.outline.empty()) return;
+  const auto& pts = f.outline;
   const double reach = std::max(f.shape->length_x, f.shape->length_y);
   for_images(f.centre.x, reach, f.box_width, r, [&](double cx) {
     cairo_new_path(cr);

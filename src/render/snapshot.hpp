@@ -19,6 +19,10 @@
 #include "io/checkpoint.hpp"
 #include "io/lammps_dump.hpp"
 
+namespace dragdem::scene {
+struct Intruder;
+}
+
 namespace dragdem::render {
 
 // A colour with components in [0, 1].
@@ -42,7 +46,8 @@ struct Frame {
   std::vector<Role> role;
   Vec2 centre;                           // the intruder's area centroid, x in [0, box_width)
   double intruder_speed = 0;             // |v| of the intruder's disks
-  std::optional<body::ShapeSpec> shape;  // the outline to draw; none for an imported intruder
+  std::optional<body::ShapeSpec> shape;  // the intruder's shape; none for an imported intruder
+  std::vector<Vec2> outline;             // the outline drawn (about the centre): rounded for an exact surface
   // Force chains (filled by add_force_chains): a line between the centres of
   // each pair in compressive contact, j's end the image nearest i.
   struct Chain {
@@ -59,6 +64,11 @@ struct RunInfo {
   io::Checkpoint final_state;
   std::int64_t step0 = 0;  // the step at which the drag started
 };
+
+// The intruder's outline as drawn, about its centre: what the grains touch,
+// the nominal outline of a particle-built body (its disks are drawn too) or
+// the rounded one of an exact surface; empty for an imported intruder.
+std::vector<Vec2> drawn_outline(const scene::Intruder& in);
 
 // Reads RUN_DIR/final.ckpt; throws Error naming the directory or file when
 // either is missing or unreadable.

@@ -26,6 +26,7 @@
 #include "io/lammps_dump.hpp"
 #include "render/snapshot.hpp"
 #include "report/report.hpp"
+#include "scene/scene.hpp"
 
 #include "../support/command.hpp"
 #include "../support/temp_dir.hpp"
@@ -159,6 +160,28 @@ TEST(Viridis, LuminanceRisesMonotonically) {
 }
 
 // ------------------------------------------------------------ images
+
+// An exact square is drawn with the rounded corners the grains touch: its
+// farthest point from the centre is the corner arc's, short of the sharp
+// corner by rc (sqrt 2 - 1); the particle-built one keeps the nominal corner.
+TEST(SnapshotOutline, AnExactSurfaceIsDrawnWithItsRoundedCorners) {
+  scene::Intruder in;
+  in.shape = body::with_size(body::default_shape("S1"), 4, 4);
+  in.surface = body::SurfaceKind::Exact;
+  in.corner_radius = 0.5;
+  auto farthest = [](const std::vector<Vec2>& pts) {
+    double m = 0;
+    for (const auto& p : pts) m = std::max(m, std::hypot(p.x, p.y));
+    return m;
+  };
+  const auto exact = render::drawn_outline(in);
+  ASSERT_FALSE(exact.empty());
+  EXPECT_NEAR(farthest(exact), 2 * std::sqrt(2.0) - 0.5 * (std::sqrt(2.0) - 1), 1e-2);
+  in.surface = body::SurfaceKind::Particles;
+  EXPECT_NEAR(farthest(render::drawn_outline(in)), 2 * std::sqrt(2.0), 1e-9);
+  in.shape.id = "imported";
+  EXPECT_TRUE(render::drawn_outline(in).empty());
+}
 
 TEST_F(Snapshot, FinalStateImageHasTheRequestedSizeAndShowsTheIntruder) {
   const auto r = cli({"snapshot", "run", "--width", "320"});
