@@ -328,6 +328,9 @@ TEST(Mser, FindsTheEndOfALinearRamp) {
   }
 }
 
+SteadyWindow window_of(const std::vector<double>& drag);
+
+// And the steady window keeps MSER's start: the drift test passes on it.
 TEST(Mser, StationaryNoiseKeepsNearlyEverything) {
   for (double phi : {0.0, 0.9}) {
     for (std::uint64_t seed = 0; seed < 5; ++seed) {
@@ -336,6 +339,10 @@ TEST(Mser, StationaryNoiseKeepsNearlyEverything) {
       EXPECT_TRUE(s.reached);
       EXPECT_LT(s.start, x.size() / 20) << "phi " << phi << " seed " << seed;
       EXPECT_LT(std::abs(drift_z(x)), 3.0) << "phi " << phi << " seed " << seed;
+      const SteadyWindow w = window_of(x);
+      EXPECT_TRUE(w.reached);
+      EXPECT_EQ(w.start, s.start) << "phi " << phi << " seed " << seed;
+      EXPECT_EQ(w.mser_start, s.start);
     }
   }
 }
@@ -355,12 +362,17 @@ TEST(Mser, ASeriesThatNeverSettlesIsNotReached) {
   }
 }
 
+// White noise under a transient 20 exp(-t / 1000), 20000 samples.
+std::vector<double> slow_transient() {
+  std::vector<double> x = ar1(0.0, 20000, 4242);
+  for (std::size_t t = 0; t < x.size(); ++t) x[t] += 20.0 * std::exp(-static_cast<double>(t) / 1000.0);
+  return x;
+}
+
 // MSER cuts where a transient falls to the noise amplitude; a slow one
 // (T = 1000 here) then leaves a bias of several SE. drift_z catches it.
 TEST(Mser, DriftTestFlagsASlowTransientThatMserLeavesIn) {
-  const std::size_t n = 20000;
-  std::vector<double> x = ar1(0.0, n, 4242);
-  for (std::size_t t = 0; t < n; ++t) x[t] += 20.0 * std::exp(-static_cast<double>(t) / 1000.0);
+  const std::vector<double> x = slow_transient();
   const SteadyState s = mser_truncation(x);
   EXPECT_TRUE(s.reached);
   EXPECT_GT(std::abs(drift_z(std::span<const double>(x).subspan(s.start))), 3.0);
@@ -386,9 +398,8 @@ SteadyWindow window_of(const std::vector<double>& drag) {
 // start moves on by tenths until it passes; the mean from there has lost the
 // bias MSER left in.
 TEST(SteadyWindow, ContinuesTheTruncationPastASlowTransient) {
-  const std::size_t n = 20000;
-  std::vector<double> x = ar1(0.0, n, 4242);
-  for (std::size_t t = 0; t < n; ++t) x[t] += 20.0 * std::exp(-static_cast<double>(t) / 1000.0);
+  const std::vector<double> x = slow_transient();
+  const std::size_t n = x.size();
   const SteadyWindow w = window_of(x);
   EXPECT_TRUE(w.reached);
   EXPECT_GT(w.start, w.mser_start);
@@ -400,18 +411,6 @@ TEST(SteadyWindow, ContinuesTheTruncationPastASlowTransient) {
   // The bias it removed: over 2 SE in what MSER kept, less than half of that now.
   EXPECT_GT(std::abs(mser_mean), 2.0 * w.drag.std_error);
   EXPECT_LT(std::abs(w.drag.mean), 0.5 * std::abs(mser_mean)) << "start " << w.start << " MSER " << w.mser_start;
-}
-
-TEST(SteadyWindow, KeepsMsersStartWhereTheDriftTestPasses) {
-  for (double phi : {0.0, 0.9}) {
-    for (std::uint64_t seed = 0; seed < 5; ++seed) {
-      const std::vector<double> x = ar1(phi, 1u << 14, 31 + seed);
-      const SteadyWindow w = window_of(x);
-      EXPECT_TRUE(w.reached);
-      EXPECT_EQ(w.start, mser_truncation(x).start) << "phi " << phi << " seed " << seed;
-      EXPECT_EQ(w.start, w.mser_start);
-    }
-  }
 }
 
 // A drift over the whole run passes from no start up to half the series:
