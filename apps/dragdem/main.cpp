@@ -314,6 +314,9 @@ struct ReproduceCommand {
     app->add_option("-o,--out", out, "directory for REPRODUCTION.md")->required();
     app->add_option("--figures", opt.figures, "where the figures are, relative to --out (default: figures)");
     app->add_option("--tables", opt.tables, "where analyze's tables are written, relative to --out (default: tables)");
+    app->add_option("--beside", opt.beside,
+                    "another campaign database (e.g. results/quick's): its claim verdicts in a column beside ours")
+        ->check(CLI::ExistingFile);
   }
 
   int act() {

@@ -23,6 +23,7 @@ struct ReproduceOptions {
   std::string figures = "figures";  // relative to out_dir
   std::string tables = "tables";    // relative to out_dir
   std::string db_arg, out_arg;      // the paths as typed, for the regenerate command ("" = db, out_dir)
+  std::string beside;               // another campaign database whose claim verdicts stand beside ours ("" = none)
 };
 int reproduce(const std::filesystem::path& db, const std::filesystem::path& out_dir, const ReproduceOptions& o = {});
 

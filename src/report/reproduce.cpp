@@ -175,6 +175,7 @@ struct Ctx {
   std::vector<SeriesScale> scale;
   fs::path out;
   ReproduceOptions o;
+  const Ctx* beside = nullptr;  // --beside: the other campaign, for its claim verdicts
 };
 
 const SeriesScale* series_of(const Ctx& x, const std::string& name) {
@@ -235,6 +236,7 @@ std::string regenerate_s(const Ctx& x) {
   std::string cmd = fmt::format("{} && dragdem reproduce {} --out {}", plot_command(x), db_s(x), out_s(x));
   if (x.o.figures != "figures") cmd += " --figures " + x.o.figures;
   if (x.o.tables != "tables") cmd += " --tables " + x.o.tables;
+  if (!x.o.beside.empty()) cmd += " --beside " + shown(x.o.beside);
   return cmd;
 }
 
@@ -544,6 +546,11 @@ std::string condition_rows(const std::vector<const Check*>& cs) {
   return md;
 }
 
+// "quick (h = 10)": the other campaign's name and its main depth.
+std::string beside_name(const Ctx& x) {
+  return fmt::format("{} (h = {})", x.c.name.empty() ? "(unnamed)" : x.c.name, num(x.c.main_depth));
+}
+
 std::string claims_section(const Ctx& x) {
   std::string md = "## The paper's claims on our data\n\n";
   md += fmt::format("Each ordering is tested per condition (friction, velocity, depth) as `dragdem analyze` does "
@@ -551,6 +558,12 @@ std::string claims_section(const Ctx& x) {
                     "the tolerance or {0} errors). A claim holds when every tested condition holds, does not hold "
                     "when one fails, and is not testable when the campaign has no condition for it.\n\n",
                     num(x.c.settings.sigma));
+  std::vector<std::string> head{"claim", "tex", "verdict", "conditions"};
+  if (x.beside) {
+    head.push_back("on " + beside_name(*x.beside));
+    md += fmt::format("The last column is the verdict on campaign {} (`{}`), tested the same way.\n\n",
+                      beside_name(*x.beside), shown(x.beside->c.db));
+  }
   Rows summary;
   std::string detail;
   for (const auto& cl : paper::claims()) {
@@ -559,12 +572,16 @@ std::string claims_section(const Ctx& x) {
     const auto cs = checks_of(x, id);
     const Verdict v = claim_verdict(x, cl, values);
     summary.push_back({"`" + id + "`", fmt::format("l. {}", cl.line), "**" + v.text + "**", v.counts});
+    if (x.beside) {
+      std::string unused;
+      summary.back().push_back(claim_verdict(*x.beside, cl, unused).text);
+    }
     detail += fmt::format("### `{}` (l. {}): {}\n\nPaper: {}\n\n", id, cl.line, v.text, cl.wording);
     if (v.text == "not testable at this scale") detail += fmt::format("Needs {}.\n\n", cl.needs);
     if (!values.empty()) detail += values + ".\n\n";
     if (!cs.empty()) detail += fmt::format("Tested: {}\n\n{}\n", cs.front()->statement, condition_rows(cs));
   }
-  md += markdown_table({"claim", "tex", "verdict", "conditions"}, summary) + "\n" + detail;
+  md += markdown_table(head, summary) + "\n" + detail;
   return md;
 }
 
@@ -761,7 +778,19 @@ int reproduce(const fs::path& db, const fs::path& out_dir, const ReproduceOption
   const Analysis a = analyze_campaign(c);
   fs::create_directories(out_dir);
   write_analysis_files(c, a, out_dir / o.tables);
-  const Ctx x{c, a, rec, campaign_scale(c, rec), out_dir, o};
+  Ctx x{c, a, rec, campaign_scale(c, rec), out_dir, o};
+  // The other campaign is read and analysed as ours is; only its verdicts are shown.
+  std::optional<Campaign> c2;
+  std::optional<CampaignRecords> rec2;
+  std::optional<Analysis> a2;
+  std::optional<Ctx> x2;
+  if (!o.beside.empty()) {
+    c2 = load_campaign_checked(o.beside);
+    rec2 = load_records(o.beside);
+    a2 = analyze_campaign(*c2);
+    x2.emplace(Ctx{*c2, *a2, *rec2, campaign_scale(*c2, *rec2), out_dir, o});
+    x.beside = &*x2;
+  }
   const fs::path md = out_dir / "REPRODUCTION.md";
   io::write_file_atomically(md, reproduction_markdown(x));
   fmt::print("[reproduce] wrote {} and the tables of `dragdem analyze` in {}\n", md.string(),

@@ -402,6 +402,39 @@ TEST(PaperReference, CitedLinesHoldWhatIsCited) {
   for (const auto& f : paper::figures()) EXPECT_NE(lines.at(f.line).find("caption"), std::string::npos) << f.number;
 }
 
+// --beside: a second campaign whose S7 lift is turned negative, so that
+// lift_s7_s6 fails on it and not on ours; every other verdict is the same.
+TEST(ReproduceBeside, PutsTheOtherCampaignsVerdictInAColumn) {
+  const fs::path d = temp_dir();
+  make_campaign(d / "ours.sqlite");
+  make_campaign(d / "other.sqlite");
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((d / "other.sqlite").c_str(), &db), SQLITE_OK);
+  exec(db, "UPDATE cases SET F_L = -F_L WHERE shape = 'S7'; UPDATE meta SET value = 'other' WHERE key = 'name'");
+  sqlite3_close(db);
+  ReproduceOptions o;
+  o.beside = (d / "other.sqlite").string();
+  ::testing::internal::CaptureStdout();
+  ASSERT_EQ(reproduce(d / "ours.sqlite", d / "out", o), 0);
+  ::testing::internal::GetCapturedStdout();
+  const std::string md = slurp(d / "out" / "REPRODUCTION.md");
+  EXPECT_NE(md.find("| claim | tex | verdict | conditions | on other (h = 10) |"), std::string::npos);
+  for (const auto& c : paper::claims()) {
+    const auto v = cells(row_after(md, "## The paper's claims on our data", std::string("| `") + c.id + "` |"));
+    ASSERT_EQ(v.size(), 5u) << c.id;
+    if (std::string(c.id) == "lift_s7_s6") {
+      EXPECT_NE(v[2], "**does not hold**");
+      EXPECT_EQ(v[4], "does not hold");
+    } else {
+      EXPECT_EQ("**" + v[4] + "**", v[2]) << c.id;
+    }
+  }
+  EXPECT_NE(md.find("--beside"), std::string::npos);  // the regenerate command names it
+  o.beside = (d / "none.sqlite").string();
+  EXPECT_THROW(reproduce(d / "ours.sqlite", d / "out2", o), Error);
+  dragdem::testing::finish_temp_dir(d, HasFailure());
+}
+
 // ---------------------------------------------------------------- bad input
 
 TEST(ReproduceBadInput, MissingOrForeignDatabaseIsAnError) {
