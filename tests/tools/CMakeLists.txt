@@ -2,6 +2,7 @@
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME Tools.ReplicaCheck COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_replica_check.py)
 add_test(NAME Tools.FiniteSize COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_finite_size.py)
+add_test(NAME Tools.SeriesTrend COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_series_trend.py)
 add_test(NAME Tools.SurfaceCompare COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_surface_compare.py)
 # `dragdem sweep --slurm` against a real Slurm (munged, slurmctld and slurmd
 # started by the script, one node on localhost): exit 77 where it cannot
