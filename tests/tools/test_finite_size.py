@@ -68,6 +68,14 @@ class FiniteSize(unittest.TestCase):
         s6_neg = [l for l in width.splitlines() if "v=0.5: 0 > F_L(S6)" in l][0]
         self.assertIn("fails", s6_neg)          # F_L(S6) = +4 everywhere
         self.assertIn("unresolved within the errors", s6_neg)
+        s6_s3 = [l for l in width.splitlines() if "v=0.5: F_D(S6) ~ F_D(S3)" in l][0]
+        self.assertIn("holds (diff 0.0 %)", s6_s3)   # a "~" shows its relative difference, not a z
+        claims = report[report.index("## What the series says"):]
+        drag_low = claims[claims.index("`drag_low`"):claims.index("`drag_high`")]
+        self.assertIn("against W, toward the paper (3 of 6 relations move, none away); at W = 200: 6 holds", drag_low)
+        lift = claims[claims.index("`lift_s7_s6`"):claims.index("`lift_s6_negative`")]
+        self.assertIn("against h, away from the paper (3 of 3 relations move, none toward)", lift)
+        self.assertIn("h = 105, the paper's depth: 3 fails", lift)
         if importlib.util.find_spec("matplotlib"):
             self.assertTrue(os.path.getsize(os.path.join(self.out, "figures", "finite_size_width.png")) > 1000)
 
