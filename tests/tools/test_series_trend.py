@@ -1,6 +1,7 @@
 """tools/series-trend on synthetic runs: a flat drag gives 1 in every eighth but the
 first, a drag falling linearly along the run gives the eighths a linear fall must
-give, gzip and plain series are both read, and bad input is refused."""
+give, bins of travel (--bin) line runs up by distance, gzip and plain series are
+both read, and bad input is refused. Sample i is at t = i + 1."""
 import gzip
 import os
 import subprocess
@@ -13,7 +14,7 @@ TOOL = os.path.join(os.path.dirname(__file__), "..", "..", "tools", "series-tren
 
 def write_series(path, drag):
     os.makedirs(os.path.dirname(path), exist_ok=True)
-    text = "t,x,F_D,F_L,torque,N\n" + "".join(f"{i},0,{d},0,0,1\n" for i, d in enumerate(drag))
+    text = "t,x,F_D,F_L,torque,N\n" + "".join(f"{i + 1},0,{d},0,0,1\n" for i, d in enumerate(drag))
     if path.endswith(".gz"):
         with gzip.open(path, "wt") as f:
             f.write(text)
@@ -62,6 +63,23 @@ class SeriesTrend(unittest.TestCase):
         p = self.run_tool(self.data, "--from-velocity", "4")
         self.assertIsNone(table_row(p.stdout, "1"))
         self.assertIsNotNone(table_row(p.stdout, "16"))
+
+    def test_bins_of_travel(self):
+        p = self.run_tool(self.data, "--bin", "100")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        # v = 1: travel = t, so 0-100 d holds the 100 samples at 300, the seven bins after them 100.
+        flat = table_row(p.stdout, "1")
+        self.assertEqual(flat[2:10], ["3.000 ± 0.000"] + ["1.000 ± 0.000"] * 7)
+        self.assertEqual(set(flat[10:]), {"–"})        # v = 1 never reached the v = 16 runs' bins
+        # v = 16: 100 d is 6.25 samples, so a bin's mean wanders; bin 0 (t = 1 .. 6) and
+        # the reference (eighths 2 .. 7, mean 120.1) are exact.
+        falling = table_row(p.stdout, "16")
+        self.assertAlmostEqual(float(falling[2].split(" ± ")[0]), (200.0 - 0.2 * 2.5) / 120.1, places=3)
+        self.assertEqual(len(falling), 2 + 128)        # 800 samples x 16 d = 12800 d
+        header = next(l for l in p.stdout.splitlines() if l.startswith("| v |"))
+        self.assertIn("| 0-100 d | 100-200 d |", header)
+        self.assertEqual(self.run_tool(self.data, "--bin", "0").returncode, 1)
+        self.assertIn("positive bin width", self.run_tool(self.data, "--bin", "x").stderr)
 
     def test_bad_input_is_refused(self):
         self.assertEqual(self.run_tool().returncode, 1)
