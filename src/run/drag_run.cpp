@@ -18,6 +18,7 @@
 #include "io/atomic_file.hpp"
 #include "io/lammps_dump.hpp"
 #include "io/table.hpp"
+#include "observe/bed_drift.hpp"
 #include "observe/intruder_probe.hpp"
 #include "observe/recorder.hpp"
 #include "run/bed.hpp"
@@ -381,6 +382,19 @@ json stop_json(const Drag& d, StopReason reason, const std::optional<analysis::S
   return j;
 }
 
+// The grains above and below the intruder at the end of the run, in units of
+// its speed: where the overburden is carried, the box is too narrow for this drag.
+json bed_drift_json(Drag& d) {
+  const double v = d.c.intruder.velocity;
+  const auto b = observe::measure_bed_drift(d.e->particles(), d.probe->centre(*d.e).y);
+  return {{"overburden_vx_over_v", b.over_vx / v}, {"base_vx_over_v", b.base_vx / v},
+          {"overburden_grains", b.over}, {"base_grains", b.base},
+          {"carried", b.over_vx / v > observe::kCarriedShare},
+          {"method", "mean x-velocity at the end of the run of the grains more than 10 d above the intruder's centre "
+                     "(overburden) and of those between y = 5 and 10 d below it (base); carried: the overburden moves "
+                     "at more than 0.1 of the intruder's speed"}};
+}
+
 json summarize(Drag& d, StopReason outcome, const std::string& failure, double wall, std::int64_t steps_run,
                double output_seconds) {
   const auto& c = d.c;
@@ -446,6 +460,7 @@ json summarize(Drag& d, StopReason outcome, const std::string& failure, double w
     summary["steady_state"] = {{"reached", false}, {"reason", "fewer than 8 statistics points: run longer"}};
   }
   summary["stop"] = stop_json(d, outcome, w);
+  summary["bed_drift"] = bed_drift_json(d);
   summary["means"] = stats;
   return summary;
 }
@@ -499,6 +514,11 @@ nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
     say(opt.quiet, fmt::format("[run] target reached after {:.4g} d of {} d: relative errors F_D {:.3g}, N {:.3g}",
                                summary["stop"]["travel"].get<double>(), d.c.intruder.travel,
                                summary["stop"].value("rel_error_F_D", 0.0), summary["stop"].value("rel_error_N", 0.0)));
+  if (summary["bed_drift"]["carried"].get<bool>())
+    say(opt.quiet, fmt::format("[run] note: the grains above the intruder move at {:.2f} of its speed at the end: the "
+                               "bed is carried along, and the drag is partly the strength of the layer below; a wider "
+                               "box (bed.width) holds it (summary.json: bed_drift)",
+                               summary["bed_drift"]["overburden_vx_over_v"].get<double>()));
   if (finished(outcome)) {
     d.save(d.dir / "final.ckpt");
     fs::remove(d.dir / "checkpoint.ckpt");

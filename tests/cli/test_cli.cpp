@@ -26,6 +26,7 @@
 
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
+#include "nlohmann/json.hpp"
 
 #include "../support/command.hpp"
 #include "../support/temp_dir.hpp"
@@ -527,6 +528,21 @@ TEST_F(Cli, ConfigTomlRecordsTheBedThatRanNotTheKeysItOverrides) {
   const auto toml = slurp(work / "out" / "config.toml");
   EXPECT_THAT(toml, Not(HasSubstr("grains = 1000")));
   EXPECT_THAT(slurp(work / "out" / "summary.json"), HasSubstr("\"grains\": "));
+}
+
+// A run says whether the grains above the intruder were carried along (the
+// box too narrow for the drag: results/study/README.md); this bed is too
+// shallow to have an overburden 10 d above the intruder, so none is carried.
+TEST_F(Cli, SummarySaysWhetherTheBedIsCarried) {
+  good_bed();
+  put("c.toml", tiny({{"bed.width", "10"}}));
+  const auto r = cli({"run", "c.toml", "--bed", "bed.ckpt", "-o", "out"});
+  ASSERT_EQ(r.code, 0) << r;
+  const auto summary = nlohmann::json::parse(slurp(work / "out" / "summary.json"));
+  ASSERT_TRUE(summary.contains("bed_drift")) << summary.dump(2);
+  EXPECT_EQ(summary["bed_drift"]["overburden_grains"], 0);
+  EXPECT_FALSE(summary["bed_drift"]["carried"].get<bool>());
+  EXPECT_THAT(r.output, Not(HasSubstr("the bed is carried along")));
 }
 
 TEST_F(Cli, RunRejectsAMissingBedFile) {
