@@ -105,6 +105,38 @@ class FiniteSize(unittest.TestCase):
         with open(os.path.join(self.dir.name, "alone", "tables", "finite_size.csv")) as f:
             self.assertEqual(len(list(csv.DictReader(f))), 5 * 4 * 3)
 
+    def test_bed_drift_from_summaries_and_from_a_csv(self):
+        make_db(self.db)
+        con = sqlite3.connect(self.db)
+        text = con.execute("SELECT summary FROM cases WHERE series = 'W200' AND shape = 'S3' AND velocity = 12").fetchone()[0]
+        s = json.loads(text)
+        s["bed_drift"] = {"overburden_vx_over_v": 0.07}
+        con.execute("UPDATE cases SET summary = ? WHERE series = 'W200' AND shape = 'S3' AND velocity = 12", (json.dumps(s),))
+        con.commit()
+        con.close()
+        drift = os.path.join(self.dir.name, "drift.csv")
+        with open(drift, "w") as f:
+            f.write("case,shape,mu,v,W,h,travel,F_D,over_v,base_v,dx_L\n"
+                    "S1_mu0.1_v0.5_h30_r0,S1,0.1,0.5,50.0,30,40,100,0.42,0.01,0.4\n"
+                    "S1_mu0_v0.5_h30_r0,S1,0.0,0.5,100.0,30,40,100,0.99,0.01,0.4\n")   # another friction: not read
+        p = self.run_tool(self.db, self.out, "--drift", drift)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        report = open(os.path.join(self.out, "REPORT.md")).read()
+        width = report[report.index("## Against W"):report.index("## Against h")]
+        self.assertIn("| S1 | 0.5 | 0.42 | – | – |", width)
+        self.assertIn("| S3 | 12 | – | – | 0.07 |", width)
+        self.assertIn("--drift " + drift, report)
+        # Without either, no over/v table at all.
+        make_db(os.path.join(self.dir.name, "plain.sqlite"))
+        p = self.run_tool(os.path.join(self.dir.name, "plain.sqlite"), os.path.join(self.dir.name, "plain"))
+        self.assertNotIn("| over/v |", open(os.path.join(self.dir.name, "plain", "REPORT.md")).read())
+        bad = os.path.join(self.dir.name, "bad.csv")
+        with open(bad, "w") as f:
+            f.write("a,b\n1,2\n")
+        p = self.run_tool(self.db, self.out, "--drift", bad)
+        self.assertEqual(p.returncode, 1)
+        self.assertIn("not a tools/bed-drift CSV", p.stderr)
+
     def test_bad_input_is_refused(self):
         self.assertEqual(self.run_tool(self.db, self.out, "--study").returncode, 1)
         self.assertEqual(self.run_tool(os.path.join(self.dir.name, "none.sqlite"), self.out).returncode, 1)
