@@ -530,8 +530,13 @@ CampaignRecords load_records(const fs::path& db_path) {
   }
   const std::string spec = has_column(db, "cases", "case_spec", db_path) ? "case_spec" : "NULL";
   const std::string error = has_column(db, "cases", "error", db_path) ? "error" : "NULL";
+  // Summaries of older campaigns may be no JSON at all: json_valid guards json_extract.
+  const std::string drift = has_column(db, "cases", "summary", db_path)
+                                ? "CASE WHEN json_valid(summary) THEN "
+                                  "json_extract(summary, '$.bed_drift.overburden_vx_over_v') END"
+                                : "NULL";
   Stmt st(db,
-          fmt::format("SELECT {}, {}, {} FROM cases ORDER BY id", kKeyColumns, spec, error),
+          fmt::format("SELECT {}, {}, {}, {} FROM cases ORDER BY id", kKeyColumns, spec, error, drift),
           db_path);
   int rc;
   while ((rc = sqlite3_step(st.s)) == SQLITE_ROW) {
@@ -539,6 +544,7 @@ CampaignRecords load_records(const fs::path& db_path) {
     read_key(st, r);
     r.spec = st.text(9);
     r.error = st.text(10);
+    r.overburden_vx_over_v = st.real(11);
     out.cases.push_back(std::move(r));
   }
   if (rc != SQLITE_DONE) throw Error(fmt::format("{}: reading cases: {}", db_path.string(), sqlite3_errmsg(db.h)));

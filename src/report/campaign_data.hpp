@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -132,6 +133,9 @@ struct CaseKey {
 };
 struct CaseRecord : CaseKey {
   std::string spec, error;
+  // summary.json's bed_drift.overburden_vx_over_v: how fast the grains above
+  // the intruder moved at the end, in units of v (runs from a463632 on).
+  std::optional<double> overburden_vx_over_v;
 };
 struct CampaignRecords {
   std::map<std::string, std::string> meta;

@@ -727,6 +727,25 @@ std::string outcome_bullet(const Ctx& x) {
                      k["not testable at this scale"]);
 }
 
+// Whether the runs' beds stayed at rest (summary.json's bed_drift): in a
+// narrow periodic box the grains above the intruder slide with it, and the
+// drag is then partly the strength of the layer below.
+std::string bed_drift_bullet(const Ctx& x) {
+  std::vector<double> over;
+  for (const auto& r : x.rec.cases)
+    if (r.status == "done" && r.overburden_vx_over_v) over.push_back(*r.overburden_vx_over_v);
+  if (over.empty())
+    return "- Bed drift: not recorded (runs made before dragdem a463632); `tools/bed-drift` measures it from the "
+           "cases' checkpoints.\n";
+  const auto carried = std::count_if(over.begin(), over.end(), [](double o) { return o > 0.1; });
+  const auto [lo, hi] = std::minmax_element(over.begin(), over.end());
+  return fmt::format("- Bed drift: in {} of {} done cases the grains above the intruder moved at more than 0.1 of its "
+                     "speed at the end of the run (over/v from {:.2f} to {:.2f}); where they do, the bed is carried "
+                     "along and the drag is partly the strength of the layer below, not the intruder's "
+                     "(docs/analysis.md, \"Is the bed carried along?\").\n",
+                     carried, over.size(), *lo, *hi);
+}
+
 std::string differences_section(const Ctx& x) {
   std::string md = "## What differs and why\n\n";
   md += fmt::format("The campaign's configuration as stored in the database (case_spec of each case), against the "
@@ -748,6 +767,7 @@ std::string differences_section(const Ctx& x) {
   md += fmt::format("- Steady state: {} done case(s) never reached one and are left out (above).\n",
                     std::count_if(x.c.excluded.begin(), x.c.excluded.end(),
                                   [](const CaseNote& n) { return n.reason == "steady state not reached"; }));
+  md += bed_drift_bullet(x);
   md += outcome_bullet(x) + "\n";
   return md;
 }

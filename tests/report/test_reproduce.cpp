@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "fmt/format.h"
 #include "report/paper_reference.hpp"
 #include "report/report.hpp"
 #include "../support/temp_dir.hpp"
@@ -292,6 +293,7 @@ TEST_F(ReproduceTest, ClaimsHaveThePapersWordsAndAVerdict) {
 }
 
 TEST_F(ReproduceTest, StatesTheReductionsAndTheMisprints) {
+  EXPECT_NE(md_.find("- Bed drift: not recorded"), std::string::npos);
   EXPECT_NE(md_.find("- Box: W = 30 d against the paper's 300 d (x 0.1), 500 grains against 63000"), std::string::npos);
   EXPECT_NE(md_.find("- Depth: h = 10 d against 105 d (x 0.0952)"), std::string::npos);
   EXPECT_NE(md_.find("- Travel: 20 d (v = 0.1, 0.5, 1); 40 d (v = 2, 4, 6, 8, 10, 14, 20, 30) against 1200 d"),
@@ -432,6 +434,36 @@ TEST(ReproduceBeside, PutsTheOtherCampaignsVerdictInAColumn) {
   EXPECT_NE(md.find("--beside"), std::string::npos);  // the regenerate command names it
   o.beside = (d / "none.sqlite").string();
   EXPECT_THROW(reproduce(d / "ours.sqlite", d / "out2", o), Error);
+  dragdem::testing::finish_temp_dir(d, HasFailure());
+}
+
+// A campaign whose summaries record bed_drift gets it counted in "What differs";
+// one without says it is not recorded; a summary that is no JSON is skipped.
+TEST(ReproduceBedDrift, CountsTheCasesWhoseBedWasCarried) {
+  const fs::path d = temp_dir();
+  make_campaign(d / "c.sqlite");
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((d / "c.sqlite").c_str(), &db), SQLITE_OK);
+  exec(db, R"(UPDATE cases SET summary = '{"bed_drift": {"overburden_vx_over_v": 0.05}}' WHERE status = 'done';
+              UPDATE cases SET summary = '{"bed_drift": {"overburden_vx_over_v": 0.64}}'
+                WHERE status = 'done' AND shape = 'S2' AND velocity IN (1, 2);
+              UPDATE cases SET summary = 'not json' WHERE status = 'done' AND shape = 'S3' AND velocity = 1;
+              UPDATE cases SET summary = '{"bed_drift": {"overburden_vx_over_v": 0.9}}' WHERE status = 'failed')");
+  long long done = 0;
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db, "SELECT count(*) FROM cases WHERE status = 'done'", -1, &st, nullptr);
+  if (sqlite3_step(st) == SQLITE_ROW) done = sqlite3_column_int64(st, 0);
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  ::testing::internal::CaptureStdout();
+  ASSERT_EQ(reproduce(d / "c.sqlite", d / "out"), 0);
+  ::testing::internal::GetCapturedStdout();
+  const std::string md = slurp(d / "out" / "REPRODUCTION.md");
+  EXPECT_NE(md.find(fmt::format("- Bed drift: in 2 of {} done cases the grains above the intruder moved at more than "
+                                "0.1 of its speed at the end of the run (over/v from 0.05 to 0.64)",
+                                done - 1)),
+            std::string::npos)
+      << md.substr(md.find("## What differs"));
   dragdem::testing::finish_temp_dir(d, HasFailure());
 }
 
