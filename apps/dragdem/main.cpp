@@ -168,9 +168,10 @@ struct PrepareCommand {
                                       fmt::format("bed-{}.ckpt", run::bed_key(cfg))
                                 : fs::path(out);
     io::require_writable_directory(file);  // before the pour, which may take minutes
-    const auto ck = run::prepare_bed(cfg, opts.quiet);
-    run::require_settled(ck, cfg, file);
-    io::write_checkpoint(file, ck);
+    run::PrepareOptions po;
+    po.quiet = opts.quiet;
+    po.pour_file = run::pour_file_of(file);
+    run::store_bed(run::prepare_bed(cfg, po), cfg, file);
     fmt::print("bed written to {}\n", file.string());
     return 0;
   }

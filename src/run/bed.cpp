@@ -11,7 +11,9 @@
 #include "fmt/ranges.h"
 #include "io/atomic_file.hpp"
 #include "nlohmann/json.hpp"
+#include "run/drag_run.hpp"
 #include "run/engine_setup.hpp"
+#include "run/stop.hpp"
 
 namespace dragdem::run {
 namespace fs = std::filesystem;
@@ -24,6 +26,14 @@ namespace {
 json surface_meta(const Particles& ps, double width, const scene::Intruder& in) {
   const auto s = scene::free_surface(ps, width);
   return {{"surface_height", s.height}, {"bulk_packing", s.bulk_packing}, {"depth", s.height - in.centre.y}};
+}
+
+scene::SettleParams settle_params(const config::Config& c) {
+  scene::SettleParams sp;
+  sp.ke_per_grain = c.bed.settle_ke;
+  sp.check_interval = c.bed.settle_check;
+  sp.max_time = c.bed.settle_max_time;
+  return sp;
 }
 
 }  // namespace
@@ -103,12 +113,24 @@ scene::Placement placement(const config::Config& c) {
   return pl;
 }
 
-io::Checkpoint prepare_bed(const config::Config& c, bool quiet) {
-  set_threads(c.run.threads);
-  const auto bp = bed_params(c);
-  const auto pl = placement(c);
-  auto sc = scene::pour(bp, pl);
+namespace {
 
+// The pour laid out and its engine at step 0, or continued from the pour
+// checkpoint `opt.pour_file` when there is one: the layout is laid again (it
+// is cheap and deterministic) for the intruder, the time step and the guards,
+// and the engine takes the checkpoint's state.
+struct Pour {
+  scene::Scene scene;
+  std::unique_ptr<engine::Engine> engine;
+  std::optional<double> last_height;  // of a continued settle
+  double wall_before = 0;             // seconds spent by the invocations before
+};
+
+Pour start_pour(const config::Config& c, const PrepareOptions& opt) {
+  Pour p;
+  const auto pl = placement(c);
+  p.scene = scene::pour(bed_params(c), pl);
+  auto& sc = p.scene;
   // Grains land on the bed at about the free-fall speed from the top of the pour.
   const double fall = std::max(0.0, top_of(sc.particles) - sc.expected_surface);
   const double impact = std::max(1.0, std::sqrt(2 * c.time.gravity * fall)) + c.time.impact_margin;
@@ -119,36 +141,89 @@ io::Checkpoint prepare_bed(const config::Config& c, bool quiet) {
                             c.source, c.bed.settle_max_time, ts.dt, ts.source, c.bed.settle_max_time / ts.dt, kMaxSteps));
   auto ep = engine_params(c, ts.dt, c.bed.width);
   ep.y_ceiling = top_of(sc.particles) + 100;
-  say(quiet, fmt::format("[prepare] pouring {} grains into a {} d wide box around {} (expected surface y = {:.2f}); {}",
-                         c.bed.grains, c.bed.width, pl.shape.id, sc.expected_surface, ts.source));
-  engine::Engine e(std::move(sc.particles), ep);
-  e.setup();
-  scene::SettleParams sp;
-  sp.ke_per_grain = c.bed.settle_ke;
-  sp.check_interval = c.bed.settle_check;
-  sp.max_time = c.bed.settle_max_time;
+  if (!opt.pour_file.empty() && fs::exists(opt.pour_file)) {
+    auto ck = io::read_checkpoint(opt.pour_file);
+    if (ck.meta.value("kind", "") != "pour" || ck.meta.value("bed_key", "") != bed_key(c) || ck.dt != ts.dt)
+      throw Error(fmt::format("{}: not an interrupted pour of this bed (its kind, bed key or dt differ); remove it to "
+                              "pour the bed from the start",
+                              opt.pour_file.string()));
+    p.last_height = ck.meta.at("last_height").get<double>();
+    p.wall_before = ck.meta.value("prepare_wall_seconds", 0.0);
+    say(opt.quiet, fmt::format("[prepare] continuing the interrupted pour {} from t = {:.1f}", opt.pour_file.string(),
+                               static_cast<double>(ck.step) * ck.dt));
+    p.engine = engine_from(std::move(ck), ep);
+    return p;
+  }
+  say(opt.quiet, fmt::format("[prepare] pouring {} grains into a {} d wide box around {} (expected surface y = {:.2f}); {}",
+                             c.bed.grains, c.bed.width, pl.shape.id, sc.expected_surface, ts.source));
+  p.engine = std::make_unique<engine::Engine>(std::move(sc.particles), ep);
+  p.engine->setup();
+  return p;
+}
+
+void save_pour(const config::Config& c, const fs::path& file, const engine::Engine& e, double last_height, double wall) {
+  io::write_checkpoint(file, checkpoint_of(e, {{"kind", "pour"}, {"bed_key", bed_key(c)}, {"last_height", last_height},
+                                               {"prepare_wall_seconds", wall}}));
+}
+
+const char* outcome_text(scene::SettleOutcome o) {
+  switch (o) {
+    case scene::SettleOutcome::Settled: return "settled";
+    case scene::SettleOutcome::TimeUp: return "NOT settled (settle_max_time reached)";
+    case scene::SettleOutcome::Stopped: return "stopped";
+  }
+  return "?";
+}
+
+}  // namespace
+
+fs::path pour_file_of(const fs::path& bed_file) {
+  fs::path p = bed_file;
+  return p.replace_extension(".pour.ckpt");
+}
+
+io::Checkpoint prepare_bed(const config::Config& c, const PrepareOptions& opt) {
+  set_threads(c.run.threads);
+  install_stop_handlers();
+  auto pour = start_pour(c, opt);
+  engine::Engine& e = *pour.engine;
   const auto t0 = std::chrono::steady_clock::now();
-  auto last = t0;
-  const auto res = scene::settle(e, sp, [&](double t, double ke) {
-    const auto now = std::chrono::steady_clock::now();
-    if (quiet || c.output.progress_every <= 0 ||
-        std::chrono::duration<double>(now - last).count() < c.output.progress_every)
-      return;
-    last = now;
-    say(false, fmt::format("[prepare] settling: t = {:.1f}, kinetic energy per grain {:.3g} (target {:.3g})", t, ke,
-                           c.bed.settle_ke));
-  });
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  auto seconds_since = [](auto t) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count(); };
+  auto last_progress = t0, last_save = t0;
+  scene::SettleHooks hooks;
+  hooks.last_height = pour.last_height;
+  hooks.stop = [&] { return stop_requested() || (opt.stop_at_step && e.step_count() == *opt.stop_at_step); };
+  hooks.at_check = [&](const scene::SettleResult& r) {
+    if (!opt.pour_file.empty() && c.output.checkpoint_every > 0 && seconds_since(last_save) > c.output.checkpoint_every) {
+      save_pour(c, opt.pour_file, e, r.last_height, pour.wall_before + seconds_since(t0));
+      last_save = std::chrono::steady_clock::now();
+    }
+    if (opt.quiet || c.output.progress_every <= 0 || seconds_since(last_progress) < c.output.progress_every) return;
+    last_progress = std::chrono::steady_clock::now();
+    say(false, fmt::format("[prepare] settling: t = {:.1f}, kinetic energy per grain {:.3g} (target {:.3g})", r.time,
+                           r.ke_per_grain, c.bed.settle_ke));
+  };
+  const auto res = scene::settle(e, settle_params(c), hooks);
+  const double wall = pour.wall_before + seconds_since(t0);
+  if (res.outcome == scene::SettleOutcome::Stopped) {
+    if (opt.pour_file.empty()) throw Interrupted(fmt::format("the pour was stopped at t = {:.1f}", res.time));
+    save_pour(c, opt.pour_file, e, res.last_height, wall);
+    throw Interrupted(fmt::format("the pour was stopped at t = {:.1f} and kept as {}: preparing the same bed again "
+                                  "continues it",
+                                  res.time, opt.pour_file.string()));
+  }
+  const auto& sc = pour.scene;
+  const bool settled = res.outcome == scene::SettleOutcome::Settled;
   json meta = {{"kind", "bed"}, {"intruder", scene::to_json(sc.intruder)}, {"bed_key", bed_key(c)},
-               {"settled", res.settled}, {"settle_time", res.time}, {"ke_per_grain", res.ke_per_grain},
+               {"settled", settled}, {"settle_time", res.time}, {"ke_per_grain", res.ke_per_grain},
                {"grains", c.bed.grains}, {"seed", c.run.seed}, {"expected_surface", sc.expected_surface},
                {"mu", c.material.contact.mu}, {"prepare_wall_seconds", wall}};
   meta.update(surface_meta(e.particles(), c.bed.width, sc.intruder));
-  say(quiet, fmt::format("[prepare] {} after t = {:.1f} ({:.0f} s): kinetic energy per grain {:.3g}; free surface at y = "
-                         "{:.2f}, bulk packing {:.3f}, intruder depth h = {:.2f} (asked {})",
-                         res.settled ? "settled" : "NOT settled (settle_max_time reached)", res.time, wall,
-                         res.ke_per_grain, meta["surface_height"].get<double>(), meta["bulk_packing"].get<double>(),
-                         meta["depth"].get<double>(), c.intruder.y ? "absolute y" : fmt::format("{}", c.intruder.depth)));
+  say(opt.quiet, fmt::format("[prepare] {} after t = {:.1f} ({:.0f} s): kinetic energy per grain {:.3g}; free surface at "
+                             "y = {:.2f}, bulk packing {:.3f}, intruder depth h = {:.2f} (asked {})",
+                             outcome_text(res.outcome), res.time, wall, res.ke_per_grain,
+                             meta["surface_height"].get<double>(), meta["bulk_packing"].get<double>(),
+                             meta["depth"].get<double>(), c.intruder.y ? "absolute y" : fmt::format("{}", c.intruder.depth)));
   return checkpoint_of(e, meta);
 }
 
@@ -173,6 +248,19 @@ void require_settled(const io::Checkpoint& bed, const config::Config& c, const f
       kept.string()));
 }
 
+void store_bed(const io::Checkpoint& bed, const config::Config& c, const fs::path& file) {
+  // The pour checkpoint goes only once the bed (or the unsettled one) is on disk.
+  std::error_code ec;
+  try {
+    require_settled(bed, c, file);
+  } catch (const SimulationError&) {
+    fs::remove(pour_file_of(file), ec);
+    throw;
+  }
+  io::write_checkpoint(file, bed);
+  fs::remove(pour_file_of(file), ec);
+}
+
 io::Checkpoint obtain_bed(const config::Config& c, const std::optional<fs::path>& bed, bool quiet, std::string& origin) {
   fs::path file = bed ? *bed : fs::path(c.bed.file);
   if (!file.empty()) {
@@ -191,12 +279,15 @@ io::Checkpoint obtain_bed(const config::Config& c, const std::optional<fs::path>
     }
   }
   if (!cached.empty()) io::require_writable_directory(cached);  // before the pour, which may take minutes
-  auto ck = prepare_bed(c, quiet);
-  require_settled(ck, c, cached.empty() ? fs::path(fmt::format("bed-{}.ckpt", bed_key(c))) : cached);
+  PrepareOptions po;
+  po.quiet = quiet;
+  if (!cached.empty()) po.pour_file = pour_file_of(cached);
+  auto ck = prepare_bed(c, po);
   if (!cached.empty()) {
-    io::write_checkpoint(cached, ck);
+    store_bed(ck, c, cached);
     origin = cached.string() + " (prepared now)";
   } else {
+    require_settled(ck, c, fs::path(fmt::format("bed-{}.ckpt", bed_key(c))));
     origin = "prepared now (not cached)";
   }
   return ck;

@@ -28,9 +28,23 @@ scene::Placement placement(const config::Config& c);
 // The key under which a bed is cached: a hash of every key that shapes the bed.
 std::string bed_key(const config::Config& c);
 
+struct PrepareOptions {
+  bool quiet = false;
+  // Where the pour is kept while it settles (every output.checkpoint_every
+  // seconds, and when SIGINT / SIGTERM stop it) and continued from: a large
+  // bed takes an hour, and a stopped sweep should not pour it again. Empty: nowhere.
+  std::filesystem::path pour_file;
+  std::optional<std::int64_t> stop_at_step;  // for tests: stop as on SIGINT after this engine step
+};
 // Pours and settles a bed for this configuration; returns it as a checkpoint
-// (meta.kind = "bed", with the intruder, the free surface and the achieved depth).
-io::Checkpoint prepare_bed(const config::Config& c, bool quiet);
+// (meta.kind = "bed", with the intruder, the free surface and the achieved
+// depth). Continues opt.pour_file when it exists; stopped, it writes it and
+// throws Interrupted. The bed is the same, bit for bit, however often it stopped.
+io::Checkpoint prepare_bed(const config::Config& c, const PrepareOptions& opt);
+// The pour checkpoint kept beside a bed file: bed-<key>.pour.ckpt.
+std::filesystem::path pour_file_of(const std::filesystem::path& bed_file);
+// Writes a prepared bed to `file` (after require_settled) and removes its pour checkpoint.
+void store_bed(const io::Checkpoint& bed, const config::Config& c, const std::filesystem::path& file);
 // The bed a run uses: `file` (else bed.file), else the cache, else a freshly
 // prepared one (saved to the cache, whose directory is checked first).
 // `origin` says which, for the log and the summary.

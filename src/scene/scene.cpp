@@ -247,7 +247,7 @@ Surface free_surface(const Particles& ps, double width, double bin) {
   return s;
 }
 
-SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleProgress& progress) {
+SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleHooks& hooks) {
   const Particles& ps = e.particles();
   const double grains = static_cast<double>(std::max<std::size_t>(1, ps.count(Role::Grain)));
   auto mean_height = [&] {
@@ -258,20 +258,29 @@ SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleProgre
   };
   const auto steps = std::max<std::int64_t>(1, std::llround(p.check_interval / e.params().dt));
   SettleResult r;
-  double last_height = mean_height();
-  const double t0 = e.time();
-  while (e.time() - t0 < p.max_time) {
-    for (std::int64_t k = 0; k < steps; ++k) e.step();
-    r.time = e.time() - t0;
-    r.ke_per_grain = e.kinetic_energy() / grains;
-    const double h = mean_height();
-    if (progress) progress(r.time, r.ke_per_grain);
-    if (r.ke_per_grain < p.ke_per_grain && std::fabs(h - last_height) < p.height_change) {
-      r.settled = true;
+  r.last_height = hooks.last_height.value_or(mean_height());
+  r.time = e.time();
+  // The time limit is looked at on check steps only, as the checks come.
+  while (e.step_count() % steps != 0 || e.time() < p.max_time) {
+    if (hooks.stop && hooks.stop()) {
+      r.outcome = SettleOutcome::Stopped;
+      r.time = e.time();
       return r;
     }
-    last_height = h;
+    e.step();
+    if (e.step_count() % steps != 0) continue;
+    r.time = e.time();
+    r.ke_per_grain = e.kinetic_energy() / grains;
+    const double h = mean_height();
+    const bool still = std::fabs(h - r.last_height) < p.height_change;
+    r.last_height = h;
+    if (r.ke_per_grain < p.ke_per_grain && still) {
+      r.outcome = SettleOutcome::Settled;
+      return r;
+    }
+    if (hooks.at_check) hooks.at_check(r);
   }
+  r.outcome = SettleOutcome::TimeUp;
   return r;
 }
 

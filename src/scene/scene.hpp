@@ -81,14 +81,23 @@ struct SettleParams {
   double check_interval = 0.5;
   double max_time = 400;
 };
+enum class SettleOutcome { Settled, TimeUp, Stopped };
 struct SettleResult {
-  bool settled = false;
-  double time = 0;
-  double ke_per_grain = 0;
+  SettleOutcome outcome = SettleOutcome::TimeUp;
+  double time = 0;          // since the pour began (engine step 0)
+  double ke_per_grain = 0;  // at the last check
+  double last_height = 0;   // the mean grain height at the last check: what a continued settle compares with
 };
-// Progress callback: (simulated time so far, kinetic energy per grain).
-using SettleProgress = std::function<void(double, double)>;
-SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleProgress& progress = {});
+// A settle's hooks. The checks fall on engine steps that are multiples of the
+// check interval, counted from the pour's step 0, so a settle stopped anywhere
+// and continued from a checkpoint of its engine (with `last_height`) checks
+// and ends on the same steps as one that never stopped.
+struct SettleHooks {
+  std::function<void(const SettleResult&)> at_check;  // after each unsettled check: progress, a periodic checkpoint
+  std::function<bool()> stop;                         // polled after every step: true ends it as Stopped
+  std::optional<double> last_height;                  // continues a stopped settle
+};
+SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleHooks& hooks = {});
 
 // A LAMMPS data file as a scene: atom types mapped to roles; grains keep
 // positions, velocities, spins and diameters (masses as LAMMPS computes

@@ -1,0 +1,147 @@
+// A pour stopped (as on SIGINT) and prepared again continues from its pour
+// checkpoint and gives the bed, bit for bit, that a pour which never stopped
+// gives: a 63000-grain bed settles for an hour, and a stopped sweep must not
+// pour it again from the start.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include <unistd.h>
+
+#include "core/error.hpp"
+#include "fmt/format.h"
+#include "io/atomic_file.hpp"
+#include "io/checkpoint.hpp"
+#include "run/bed.hpp"
+#include "run/drag_run.hpp"
+#include "run/engine_setup.hpp"
+#include "scene/scene.hpp"
+#include "tiny_bed.hpp"
+
+namespace {
+
+using namespace dragdem;
+namespace fs = std::filesystem;
+
+const fs::path kRoot = fs::temp_directory_path() / ("dragdem-pour-test-" + std::to_string(getpid()));
+
+config::Config tiny() {
+  auto c = dragdem::testing::tiny_bed("pour", kRoot);
+  c.output.checkpoint_every = 0;
+  return c;
+}
+
+run::PrepareOptions stopping_at(std::optional<std::int64_t> step, const fs::path& pour) {
+  run::PrepareOptions o;
+  o.quiet = true;
+  o.pour_file = pour;
+  o.stop_at_step = step;
+  return o;
+}
+
+// The state and the physics' metadata; the wall time differs from run to run.
+std::string state_of(io::Checkpoint ck) {
+  for (const char* k : {"prepare_wall_seconds"}) ck.meta.erase(k);
+  return io::encode_checkpoint(ck);
+}
+
+class PourResume : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    fs::remove_all(kRoot);
+    fs::create_directories(kRoot);
+  }
+  static void TearDownTestSuite() { fs::remove_all(kRoot); }
+};
+
+TEST_F(PourResume, AStoppedPourContinuesToTheSameBed) {
+  const auto straight = run::prepare_bed(tiny(), stopping_at({}, {}));
+  const auto check_steps = [&] { return std::llround(tiny().bed.settle_check / straight.dt); };
+  ASSERT_TRUE(straight.meta.value("settled", false));
+  ASSERT_GT(straight.step, 3 * check_steps()) << "the pour must settle over several checks for this test";
+  // Between two checks, exactly on the last check before it settled, and twice in a row.
+  const std::int64_t between = check_steps() + check_steps() / 3, on = straight.step - check_steps();
+  for (const auto& stops : std::vector<std::vector<std::int64_t>>{{between}, {on}, {between, on + 5}}) {
+    SCOPED_TRACE(stops.front());
+    const fs::path pour = kRoot / fmt::format("bed-{}.pour.ckpt", stops.size() * 1000 + stops.front());
+    for (auto s : stops) {
+      EXPECT_THROW(run::prepare_bed(tiny(), stopping_at(s, pour)), run::Interrupted);
+      ASSERT_TRUE(fs::exists(pour));
+      EXPECT_EQ(io::read_checkpoint(pour).step, s);
+    }
+    const auto resumed = run::prepare_bed(tiny(), stopping_at({}, pour));
+    EXPECT_EQ(resumed.step, straight.step);
+    EXPECT_EQ(resumed.meta["settle_time"], straight.meta["settle_time"]);
+    EXPECT_TRUE(state_of(resumed) == state_of(straight)) << "the continued pour differs from the straight one";
+  }
+}
+
+// The settle itself: stopped exactly on a check step and continued, it makes
+// the same checks at the same times as one that never stopped.
+TEST_F(PourResume, AContinuedSettleChecksOnTheSameSteps) {
+  const auto c = tiny();
+  const auto straight = run::prepare_bed(c, stopping_at({}, {}));
+  auto fresh = [&] {
+    auto sc = scene::pour(run::bed_params(c), run::placement(c));
+    auto ep = run::engine_params(c, straight.dt, c.bed.width);
+    ep.y_ceiling = run::top_of(sc.particles) + 100;
+    auto e = std::make_unique<engine::Engine>(std::move(sc.particles), ep);
+    e->setup();
+    return std::pair{std::move(e), ep};
+  };
+  const scene::SettleParams sp{c.bed.settle_ke, 1e-3, c.bed.settle_check, c.bed.settle_max_time};
+  std::vector<double> once, parts;
+  scene::SettleHooks hooks;
+  hooks.at_check = [&](const scene::SettleResult& r) { once.push_back(r.time); };
+  auto [a, ep] = fresh();
+  const auto ra = scene::settle(*a, sp, hooks);
+  ASSERT_EQ(ra.outcome, scene::SettleOutcome::Settled);
+  ASSERT_GE(once.size(), 3u);
+
+  auto [b, ep_b] = fresh();
+  const std::int64_t on = std::llround(once[1] / straight.dt);  // the second check's step
+  hooks.at_check = [&](const scene::SettleResult& r) { parts.push_back(r.time); };
+  hooks.stop = [&, e = b.get()] { return e->step_count() == on; };
+  const auto first = scene::settle(*b, sp, hooks);
+  ASSERT_EQ(first.outcome, scene::SettleOutcome::Stopped);
+  auto cont = run::engine_from(run::checkpoint_of(*b, {}), ep_b);
+  hooks.stop = {};
+  hooks.last_height = first.last_height;
+  const auto rb = scene::settle(*cont, sp, hooks);
+  EXPECT_EQ(parts, once);
+  EXPECT_EQ(rb.outcome, ra.outcome);
+  EXPECT_EQ(rb.time, ra.time);
+  EXPECT_EQ(rb.ke_per_grain, ra.ke_per_grain);
+}
+
+TEST_F(PourResume, StoringTheBedRemovesItsPourCheckpoint) {
+  const fs::path bed = kRoot / "stored" / "bed-x.ckpt";
+  fs::create_directories(bed.parent_path());
+  const fs::path pour = run::pour_file_of(bed);
+  EXPECT_EQ(pour.filename(), "bed-x.pour.ckpt");
+  EXPECT_THROW(run::prepare_bed(tiny(), stopping_at(40, pour)), run::Interrupted);
+  ASSERT_TRUE(fs::exists(pour));
+  run::store_bed(run::prepare_bed(tiny(), stopping_at({}, pour)), tiny(), bed);
+  EXPECT_TRUE(fs::exists(bed));
+  EXPECT_FALSE(fs::exists(pour)) << "a finished pour leaves only its bed";
+}
+
+TEST_F(PourResume, APourOfAnotherBedIsRefusedAndKept) {
+  const fs::path pour = kRoot / "other.pour.ckpt";
+  auto other = tiny();
+  other.run.seed = 7;
+  EXPECT_THROW(run::prepare_bed(other, stopping_at(40, pour)), run::Interrupted);
+  const auto before = io::read_file(pour);
+  try {
+    run::prepare_bed(tiny(), stopping_at({}, pour));
+    FAIL() << "a pour of another bed was continued";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("other.pour.ckpt"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not an interrupted pour of this bed"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(io::read_file(pour), before);
+}
+
+}  // namespace
