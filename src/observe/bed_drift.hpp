@@ -19,7 +19,12 @@ struct BedDrift {
 
 // The grains' current positions and velocities, summed in id order so that
 // the result does not depend on how the store is sorted (threads, resumes).
-BedDrift measure_bed_drift(const Particles& p, double y_centre, double clear = 10.0, double wall = 5.0);
+// The overburden starts this far above the intruder's centre, the base as far
+// below it and above `wall`.
+inline constexpr double kOverburdenClear = 10.0;
+inline constexpr double kBaseAboveWall = 5.0;
+BedDrift measure_bed_drift(const Particles& p, double y_centre, double clear = kOverburdenClear,
+                           double wall = kBaseAboveWall);
 
 // Past this share of the intruder's speed the summary says the bed is carried.
 inline constexpr double kCarriedShare = 0.1;

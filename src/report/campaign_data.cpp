@@ -531,12 +531,14 @@ CampaignRecords load_records(const fs::path& db_path) {
   const std::string spec = has_column(db, "cases", "case_spec", db_path) ? "case_spec" : "NULL";
   const std::string error = has_column(db, "cases", "error", db_path) ? "error" : "NULL";
   // Summaries of older campaigns may be no JSON at all: json_valid guards json_extract.
-  const std::string drift = has_column(db, "cases", "summary", db_path)
-                                ? "CASE WHEN json_valid(summary) THEN "
-                                  "json_extract(summary, '$.bed_drift.overburden_vx_over_v') END"
-                                : "NULL";
+  auto from_summary = [&](const char* path) {
+    return has_column(db, "cases", "summary", db_path)
+               ? fmt::format("CASE WHEN json_valid(summary) THEN json_extract(summary, '{}') END", path)
+               : std::string("NULL");
+  };
   Stmt st(db,
-          fmt::format("SELECT {}, {}, {}, {} FROM cases ORDER BY id", kKeyColumns, spec, error, drift),
+          fmt::format("SELECT {}, {}, {}, {}, {} FROM cases ORDER BY id", kKeyColumns, spec, error,
+                      from_summary("$.bed_drift.overburden_vx_over_v"), from_summary("$.bed_drift.carried")),
           db_path);
   int rc;
   while ((rc = sqlite3_step(st.s)) == SQLITE_ROW) {
@@ -545,6 +547,7 @@ CampaignRecords load_records(const fs::path& db_path) {
     r.spec = st.text(9);
     r.error = st.text(10);
     r.overburden_vx_over_v = st.real(11);
+    if (const auto carried = st.real(12)) r.carried = *carried != 0;  // JSON true and false read as 1 and 0
     out.cases.push_back(std::move(r));
   }
   if (rc != SQLITE_DONE) throw Error(fmt::format("{}: reading cases: {}", db_path.string(), sqlite3_errmsg(db.h)));

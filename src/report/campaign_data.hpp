@@ -136,6 +136,7 @@ struct CaseRecord : CaseKey {
   // summary.json's bed_drift.overburden_vx_over_v: how fast the grains above
   // the intruder moved at the end, in units of v (runs from a463632 on).
   std::optional<double> overburden_vx_over_v;
+  std::optional<bool> carried;  // bed_drift.carried: the run's own verdict
 };
 struct CampaignRecords {
   std::map<std::string, std::string> meta;

@@ -15,6 +15,7 @@
 #include "config/config.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "observe/bed_drift.hpp"  // kCarriedShare only: a constant, no link to the layer
 #include "report/analysis_files.hpp"
 #include "report/paper_reference.hpp"
 #include "report/report.hpp"
@@ -732,18 +733,21 @@ std::string outcome_bullet(const Ctx& x) {
 // drag is then partly the strength of the layer below.
 std::string bed_drift_bullet(const Ctx& x) {
   std::vector<double> over;
-  for (const auto& r : x.rec.cases)
-    if (r.status == "done" && r.overburden_vx_over_v) over.push_back(*r.overburden_vx_over_v);
+  long carried = 0;
+  for (const auto& r : x.rec.cases) {
+    if (r.status != "done" || !r.overburden_vx_over_v) continue;
+    over.push_back(*r.overburden_vx_over_v);
+    carried += r.carried.value_or(false);  // the run's own verdict (summary.json's bed_drift.carried)
+  }
   if (over.empty())
     return "- Bed drift: not recorded (runs made before dragdem a463632); `tools/bed-drift` measures it from the "
            "cases' checkpoints.\n";
-  const auto carried = std::count_if(over.begin(), over.end(), [](double o) { return o > 0.1; });
   const auto [lo, hi] = std::minmax_element(over.begin(), over.end());
-  return fmt::format("- Bed drift: in {} of {} done cases the grains above the intruder moved at more than 0.1 of its "
+  return fmt::format("- Bed drift: in {} of {} done cases the grains above the intruder moved at more than {} of its "
                      "speed at the end of the run (over/v from {:.2f} to {:.2f}); where they do, the bed is carried "
                      "along and the drag is partly the strength of the layer below, not the intruder's "
                      "(docs/analysis.md, \"Is the bed carried along?\").\n",
-                     carried, over.size(), *lo, *hi);
+                     carried, over.size(), observe::kCarriedShare, *lo, *hi);
 }
 
 std::string differences_section(const Ctx& x) {

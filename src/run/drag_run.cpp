@@ -390,9 +390,11 @@ json bed_drift_json(Drag& d) {
   return {{"overburden_vx_over_v", b.over_vx / v}, {"base_vx_over_v", b.base_vx / v},
           {"overburden_grains", b.over}, {"base_grains", b.base},
           {"carried", b.over_vx / v > observe::kCarriedShare},
-          {"method", "mean x-velocity at the end of the run of the grains more than 10 d above the intruder's centre "
-                     "(overburden) and of those between y = 5 and 10 d below it (base); carried: the overburden moves "
-                     "at more than 0.1 of the intruder's speed"}};
+          {"method", fmt::format("mean x-velocity at the end of the run of the grains more than {} d above the "
+                                 "intruder's centre (overburden) and of those between y = {} and {} d below it (base); "
+                                 "carried: the overburden moves at more than {} of the intruder's speed",
+                                 observe::kOverburdenClear, observe::kBaseAboveWall, observe::kOverburdenClear,
+                                 observe::kCarriedShare)}};
 }
 
 json summarize(Drag& d, StopReason outcome, const std::string& failure, double wall, std::int64_t steps_run,

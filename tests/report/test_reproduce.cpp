@@ -444,11 +444,11 @@ TEST(ReproduceBedDrift, CountsTheCasesWhoseBedWasCarried) {
   make_campaign(d / "c.sqlite");
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open((d / "c.sqlite").c_str(), &db), SQLITE_OK);
-  exec(db, R"(UPDATE cases SET summary = '{"bed_drift": {"overburden_vx_over_v": 0.05}}' WHERE status = 'done';
-              UPDATE cases SET summary = '{"bed_drift": {"overburden_vx_over_v": 0.64}}'
+  exec(db, R"(UPDATE cases SET summary = '{"bed_drift": {"overburden_vx_over_v": 0.05, "carried": false}}' WHERE status = 'done';
+              UPDATE cases SET summary = '{"bed_drift": {"overburden_vx_over_v": 0.64, "carried": true}}'
                 WHERE status = 'done' AND shape = 'S2' AND velocity IN (1, 2);
               UPDATE cases SET summary = 'not json' WHERE status = 'done' AND shape = 'S3' AND velocity = 1;
-              UPDATE cases SET summary = '{"bed_drift": {"overburden_vx_over_v": 0.9}}' WHERE status = 'failed')");
+              UPDATE cases SET summary = '{"bed_drift": {"overburden_vx_over_v": 0.9, "carried": true}}' WHERE status = 'failed')");
   long long done = 0;
   sqlite3_stmt* st = nullptr;
   sqlite3_prepare_v2(db, "SELECT count(*) FROM cases WHERE status = 'done'", -1, &st, nullptr);
