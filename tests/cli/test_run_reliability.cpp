@@ -394,3 +394,51 @@ TEST_F(Signals, ASecondSignalExitsAtOnceAndTheLastPeriodicCheckpointStillResumes
 }
 
 }  // namespace
+
+// A bed's pour stopped by a signal, or killed after its last periodic pour
+// checkpoint, is continued by the next `dragdem prepare` of that bed
+// (PourResume.* checks that the bed is the same bit for bit).
+class PourSignals : public RunDir {
+ protected:
+  void SetUp() override {
+    RunDir::SetUp();
+    spit(work / "p.toml", "[run]\nname = \"pour\"\nthreads = 1\n[bed]\nwidth = 20\ngrains = 300\ncache = \"beds\"\n"
+                          "[intruder]\nshape = \"S3\"\nlength_x = 4\nlength_y = 4\ndepth = 4\n"
+                          "[output]\nprogress_every = 0\ncheckpoint_every = 0.001\n");
+  }
+  // The pour checkpoints in the bed cache.
+  std::vector<fs::path> pours() const {
+    std::vector<fs::path> out;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(work / "beds", ec))
+      if (e.path().string().ends_with(".pour.ckpt")) out.push_back(e.path());
+    return out;
+  }
+};
+
+TEST_F(PourSignals, AStoppedOrKilledPourIsContinuedByTheNextPreparation) {
+  for (int sig : {SIGINT, SIGKILL}) {
+    SCOPED_TRACE(sig == SIGINT ? "SIGINT" : "SIGKILL");
+    fs::remove_all(work / "beds");
+    Child c(work, {"prepare", "p.toml", "-q"});
+    const auto t0 = std::chrono::steady_clock::now();
+    while (pours().empty() && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 300 &&
+           !c.ended())
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    ::kill(c.pid(), sig);
+    const Result r = c.wait();
+    ASSERT_EQ(pours().size(), 1u) << "no pour checkpoint before the pour ended: " << r;
+    if (sig == SIGINT) {
+      EXPECT_EQ(r.code, 130) << r;
+      EXPECT_THAT(r.output, HasSubstr("and kept as beds/bed-")) << r;
+    } else {
+      EXPECT_TRUE(r.crashed) << r;
+    }
+    EXPECT_NO_THROW(dragdem::io::read_checkpoint(pours().front()));
+    const Result again = run({"prepare", "p.toml"});
+    ASSERT_EQ(again.code, 0) << again;
+    EXPECT_THAT(again.output, HasSubstr("[prepare] continuing the interrupted pour beds/bed-")) << again;
+    EXPECT_THAT(again.output, HasSubstr("bed written to beds/bed-")) << again;
+    EXPECT_TRUE(pours().empty()) << "a finished pour leaves only its bed";
+  }
+}
