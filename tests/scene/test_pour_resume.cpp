@@ -61,9 +61,9 @@ TEST_F(PourResume, AStoppedPourContinuesToTheSameBed) {
   const auto check_steps = [&] { return std::llround(tiny().bed.settle_check / straight.dt); };
   ASSERT_TRUE(straight.meta.value("settled", false));
   ASSERT_GT(straight.step, 3 * check_steps()) << "the pour must settle over several checks for this test";
-  // Between two checks, exactly on the last check before it settled, and twice in a row.
+  // Exactly on the last check before it settled, and twice in a row, the first between two checks.
   const std::int64_t between = check_steps() + check_steps() / 3, on = straight.step - check_steps();
-  for (const auto& stops : std::vector<std::vector<std::int64_t>>{{between}, {on}, {between, on + 5}}) {
+  for (const auto& stops : std::vector<std::vector<std::int64_t>>{{on}, {between, on + 5}}) {
     SCOPED_TRACE(stops.front());
     const fs::path pour = kRoot / fmt::format("bed-{}.pour.ckpt", stops.size() * 1000 + stops.front());
     for (auto s : stops) {
@@ -82,10 +82,13 @@ TEST_F(PourResume, AStoppedPourContinuesToTheSameBed) {
 // the same checks at the same times as one that never stopped.
 TEST_F(PourResume, AContinuedSettleChecksOnTheSameSteps) {
   const auto c = tiny();
-  const auto straight = run::prepare_bed(c, stopping_at({}, {}));
+  // The pour's own time step, from a pour stopped at once.
+  const fs::path first_step = kRoot / "first-step.pour.ckpt";
+  EXPECT_THROW(run::prepare_bed(c, stopping_at(1, first_step)), run::Interrupted);
+  const double dt = io::read_checkpoint(first_step).dt;
   auto fresh = [&] {
     auto sc = scene::pour(run::bed_params(c), run::placement(c));
-    auto ep = run::engine_params(c, straight.dt, c.bed.width);
+    auto ep = run::engine_params(c, dt, c.bed.width);
     ep.y_ceiling = run::top_of(sc.particles) + 100;
     auto e = std::make_unique<engine::Engine>(std::move(sc.particles), ep);
     e->setup();
@@ -101,7 +104,7 @@ TEST_F(PourResume, AContinuedSettleChecksOnTheSameSteps) {
   ASSERT_GE(once.size(), 3u);
 
   auto [b, ep_b] = fresh();
-  const std::int64_t on = std::llround(once[1] / straight.dt);  // the second check's step
+  const std::int64_t on = std::llround(once[1] / dt);  // the second check's step
   hooks.at_check = [&](const scene::SettleResult& r) { parts.push_back(r.time); };
   hooks.stop = [&, e = b.get()] { return e->step_count() == on; };
   const auto first = scene::settle(*b, sp, hooks);
