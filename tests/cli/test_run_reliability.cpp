@@ -402,8 +402,8 @@ class PourSignals : public RunDir {
  protected:
   void SetUp() override {
     RunDir::SetUp();
-    spit(work / "p.toml", "[run]\nname = \"pour\"\nthreads = 1\n[bed]\nwidth = 20\ngrains = 300\ncache = \"beds\"\n"
-                          "[intruder]\nshape = \"S3\"\nlength_x = 4\nlength_y = 4\ndepth = 4\n"
+    spit(work / "p.toml", "[run]\nname = \"pour\"\nthreads = 1\n[bed]\nwidth = 12\ngrains = 100\ncache = \"beds\"\n"
+                          "[intruder]\nshape = \"S3\"\nlength_x = 2\nlength_y = 2\ndepth = 2\n"
                           "[output]\nprogress_every = 0\ncheckpoint_every = 0.001\n");
   }
   // The pour checkpoints in the bed cache.

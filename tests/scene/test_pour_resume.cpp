@@ -28,7 +28,13 @@ namespace fs = std::filesystem;
 const fs::path kRoot = fs::temp_directory_path() / ("dragdem-pour-test-" + std::to_string(getpid()));
 
 config::Config tiny() {
+  // Smaller than the shared tiny bed: these tests pour it a dozen times, under the sanitizers too.
   auto c = dragdem::testing::tiny_bed("pour", kRoot);
+  c.bed.width = 12;
+  c.bed.grains = 100;
+  c.intruder.length_x = 2;
+  c.intruder.length_y = 2;
+  c.intruder.depth = 2;
   c.output.checkpoint_every = 0;
   return c;
 }
