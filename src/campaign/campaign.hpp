@@ -22,6 +22,11 @@
 
 namespace dragdem::campaign {
 
+// What a sweep (or a Slurm bed task) adds to `dragdem prepare` so that the
+// bed's log says how far its pour is, a line every 30 s: a 63000-grain bed
+// settles for an hour.
+inline constexpr const char* kPourProgress = "output.progress_every=30";
+
 struct Grid {
   std::string name;    // unique among the grids
   std::string series;  // the series its cases belong to (default: name); grids may share one

@@ -88,7 +88,7 @@ std::string header(const Campaign& cp, const SlurmOptions& opt, const ArrayJob& 
 }
 
 std::string bed_body() {
-  return "exec \"$DRAGDEM\" prepare \"$ITEM\" -q -j \"${SLURM_CPUS_PER_TASK:-1}\"\n";
+  return fmt::format("exec \"$DRAGDEM\" prepare \"$ITEM\" -j \"${{SLURM_CPUS_PER_TASK:-1}}\" --set {}\n", kPourProgress);
 }
 
 // The task runs the case in the background so that the shell can take

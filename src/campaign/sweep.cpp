@@ -313,7 +313,9 @@ void Sweep::launch_prepare(std::size_t b) {
   ch.log = log;
   ch.t0 = mono_now();
   ch.started = epoch_now();
-  ch.pid = spawn(opt_.program, {"prepare", toml.string(), "-q", "-j", std::to_string(cp_.threads_per_case)}, log);
+  // Not quiet: a large bed settles for an hour, and its log says how far it is (kPourProgress).
+  ch.pid = spawn(opt_.program,
+                 {"prepare", toml.string(), "-j", std::to_string(cp_.threads_per_case), "--set", kPourProgress}, log);
   bed.state = BedState::Preparing;
   running_.push_back(ch);
   int users = 0;

@@ -586,6 +586,16 @@ TEST_F(Sweep, EachBedIsPreparedJustBeforeItsFirstCase) {
   ASSERT_NE(second_bed, std::string::npos) << r;
   EXPECT_LT(first_done, second_bed) << r;
   expect_complete(out(), 4);
+  // Each bed's log says how its pour went.
+  int logs = 0;
+  for (const auto& e : fs::directory_iterator(out() / "beds"))
+    if (e.path().extension() == ".log") {
+      ++logs;
+      const auto log = slurp(e.path());
+      EXPECT_THAT(log, HasSubstr("[prepare] pouring 250 grains")) << e.path();
+      EXPECT_THAT(log, HasSubstr("[prepare] settled after t = ")) << e.path();
+    }
+  EXPECT_EQ(logs, 2);
 }
 
 // Polls the database until a case is running (its child started), or gives up.

@@ -108,6 +108,7 @@ TEST_F(Slurm, OneTaskPerCaseToSubmitEachMissingBedOnceAndTheWarningSignal) {
   EXPECT_EQ(plan.beds->items.size(), beds.size());
   EXPECT_THAT(plan.beds->text, HasSubstr(fmt::format("#SBATCH --array=0-{}\n", beds.size() - 1)));
   EXPECT_THAT(plan.beds->text, HasSubstr("prepare \"$ITEM\""));
+  EXPECT_THAT(plan.beds->text, HasSubstr("--set output.progress_every=30")) << "a bed's log says how far its pour is";
   std::size_t tasks = 0;
   for (const auto& j : plan.cases) {
     tasks += j.items.size();
