@@ -9,6 +9,7 @@
 // Every sweep runs in a fresh temporary directory.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <fmt/format.h>
 #include <signal.h>
 #include <sqlite3.h>
 #include <stdlib.h>
@@ -212,7 +213,8 @@ TEST(CampaignParse, SmokeExpandsIntoItsCases) {
 
 TEST(CampaignParse, EveryPresetIsValid) {
   for (const char* f : {"smoke.toml", "quick.toml", "paper.toml", "study.toml", "replicas.toml", "finite-size.toml",
-                        "surface.toml"}) {
+                        "surface.toml", "study-wide.toml", "paper-box.toml", "settle-check.toml",
+                        "settle-check-deep.toml"}) {
     SCOPED_TRACE(f);
     campaign::Campaign cp;
     ASSERT_NO_THROW(cp = campaign::load_campaign(kExamples / f));
@@ -314,6 +316,29 @@ TEST(CampaignParse, FiniteSizeW100IsTheStudysOwnCases) {
     ++compared;
   }
   EXPECT_EQ(compared, 12);
+}
+
+// The wide study is the study in a 200 d box: every case is a study case with
+// the box and the grains doubled, nothing else changed, so that the two
+// campaigns compare box for box.
+TEST(CampaignParse, TheWideStudyIsTheStudyInABoxTwiceAsWide) {
+  const auto wide = campaign::load_campaign(kExamples / "study-wide.toml");
+  const auto study = campaign::load_campaign(kExamples / "study.toml");
+  auto key = [](const campaign::Case& c) {
+    return fmt::format("{} {} mu={} v={} h={}", c.series, c.shape, c.mu, c.velocity, c.depth);
+  };
+  std::map<std::string, const campaign::Case*> by_key;
+  for (const auto& c : study.cases) by_key[key(c)] = &c;
+  ASSERT_EQ(wide.cases.size(), study.cases.size());
+  for (const auto& c : wide.cases) {
+    ASSERT_TRUE(by_key.count(key(c))) << key(c) << " has no study case";
+    const auto& s = *by_key[key(c)];
+    EXPECT_EQ(c.config.bed.width, 2 * s.config.bed.width) << key(c);
+    EXPECT_EQ(c.config.bed.grains, 2 * s.config.bed.grains) << key(c);
+    std::string spec = std::regex_replace(c.spec, std::regex("bed\\.(width|grains|cache) = [^\n]*\n"), "");
+    EXPECT_EQ(spec, std::regex_replace(s.spec, std::regex("bed\\.(width|grains|cache) = [^\n]*\n"), "")) << key(c);
+    EXPECT_LT(c.config.intruder.travel, c.config.bed.width) << key(c);
+  }
 }
 
 TEST(CampaignParse, ReplicasGetTheirOwnSeedsAndBeds) {
