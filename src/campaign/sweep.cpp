@@ -20,6 +20,7 @@
 #include <cstring>
 #include <ctime>
 #include <map>
+#include <regex>
 #include <set>
 #include <thread>
 
@@ -30,6 +31,7 @@
 #include "campaign/slurm.hpp"
 #include "core/error.hpp"
 #include "fmt/format.h"
+#include "fmt/ranges.h"
 #include "io/atomic_file.hpp"
 #include "nlohmann/json.hpp"
 
@@ -496,11 +498,18 @@ void Sweep::progress(bool force) {
     eta = fmt::format("ETA {}", duration_text(work / jobs_));
   }
   int preparing = 0;
-  for (const auto& ch : running_) preparing += ch.prepare ? 1 : 0;
+  std::vector<std::string> pours;  // how far each pour is: a large bed settles for an hour
+  for (const auto& ch : running_)
+    if (ch.prepare) {
+      ++preparing;
+      if (const auto pt = pour_time_of(tail_of(ch.log, 1, 400))) pours.push_back(fmt::format("{:.0f}", *pt));
+    }
+  const std::string beds =
+      !preparing ? ""
+                 : fmt::format(", {} bed{} preparing{}", preparing, preparing == 1 ? "" : "s",
+                               pours.empty() ? "" : fmt::format(" (pour at t = {})", fmt::join(pours, ", ")));
   say(fmt::format("[sweep] {}: {}/{} done, {} running, {} left, {} failed{} | {} (elapsed {})", cp_.name, done,
-                  status_.size(), running, left, failed,
-                  preparing ? fmt::format(", {} bed{} preparing", preparing, preparing == 1 ? "" : "s") : "", eta,
-                  duration_text(t - t_start_)));
+                  status_.size(), running, left, failed, beds, eta, duration_text(t - t_start_)));
 }
 
 void Sweep::announce() {
@@ -621,6 +630,13 @@ int Sweep::run() {
 int run_sweep(const std::filesystem::path& campaign_file, const SweepOptions& opt) {
   Sweep s(load_campaign(campaign_file), opt);
   return s.run();
+}
+
+std::optional<double> pour_time_of(const std::string& last_log_line) {
+  static const std::regex settling(R"(^\[prepare\] settling: t = ([0-9]+(\.[0-9]*)?))");
+  std::smatch m;
+  if (!std::regex_search(last_log_line, m, settling)) return std::nullopt;
+  return std::stod(m[1].str());
 }
 
 }  // namespace dragdem::campaign

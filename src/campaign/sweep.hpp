@@ -3,6 +3,7 @@
 // x replicas) described by a TOML file, run side by side as child
 // processes, its state in an SQLite database that makes it resumable.
 #include <filesystem>
+#include <optional>
 #include <string>
 
 namespace dragdem::campaign {
@@ -13,6 +14,11 @@ struct SweepOptions {
   bool rerun_unsteady = false;    // done cases without a steady state run again
   std::filesystem::path program;  // the dragdem binary that runs each case
 };
+
+// How far a bed's pour is, from its log's last line ("[prepare] settling:
+// t = 85.5, ..."): the simulated time, for the sweep's status line; none
+// before the first such line.
+std::optional<double> pour_time_of(const std::string& last_log_line);
 
 // Runs (or resumes) the campaign; returns the process exit code.
 int run_sweep(const std::filesystem::path& campaign_file, const SweepOptions& opt);

@@ -796,6 +796,16 @@ TEST_F(Sweep, AnInterruptedCaseContinuesFromItsCheckpointAsIfNeverStopped) {
   EXPECT_EQ(slurp(run / "profile_theta.csv"), slurp(straight / "profile_theta.csv"));
 }
 
+// The status line's "pour at t = ..." comes from the last line of the bed's log.
+TEST(PourProgress, ReadsTheSettlingTimeFromTheBedsLogOnly) {
+  EXPECT_EQ(campaign::pour_time_of("[prepare] settling: t = 85.5, kinetic energy per grain 2.1e-06 (target 1e-06)"),
+            85.5);
+  EXPECT_EQ(campaign::pour_time_of("[prepare] settling: t = 120, kinetic energy per grain 1e-05"), 120.0);
+  EXPECT_EQ(campaign::pour_time_of("[prepare] pouring 63000 grains into a 300 d wide box"), std::nullopt);
+  EXPECT_EQ(campaign::pour_time_of("(no log)"), std::nullopt);
+  EXPECT_EQ(campaign::pour_time_of("dragdem: [prepare] settling: t = 3"), std::nullopt) << "only a line of its own";
+}
+
 // What the fake binary does at velocity = 2.
 enum class AtTwo { Fail, Unsteady };
 
