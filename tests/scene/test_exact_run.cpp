@@ -15,6 +15,7 @@
 #include "config/config.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "run/bed.hpp"
 #include "run/drag_run.hpp"
 #include "tiny_bed.hpp"
 
@@ -26,7 +27,7 @@ namespace fs = std::filesystem;
 const fs::path kRoot = fs::temp_directory_path() / ("dragdem-exact-test-" + std::to_string(getpid()));
 
 config::Config tiny_exact(const std::string& shape) {
-  auto c = dragdem::testing::tiny_bed("exact-" + shape, kRoot);
+  auto c = dragdem::testing::tiny_bed("exact-" + shape);
   c.intruder.shape = shape;
   c.intruder.surface = body::SurfaceKind::Exact;
   c.intruder.length_x.reset();  // the shapes' own proportions, scaled below
@@ -99,10 +100,8 @@ TEST_F(ExactRun, ABedOfTheOtherSurfaceIsRefused) {
   run::RunOptions o;
   o.output = kRoot / "mismatch";
   o.quiet = true;
-  std::string bed;
-  for (const auto& f : fs::directory_iterator(kRoot / "beds"))
-    if (f.path().extension() == ".ckpt") bed = f.path().string();
-  ASSERT_FALSE(bed.empty());
+  const fs::path bed = fs::path(exact.bed.cache) / ("bed-" + run::bed_key(exact) + ".ckpt");
+  ASSERT_TRUE(fs::exists(bed)) << bed;
   o.bed = bed;
   try {
     (void)run::run_drag(particles, o);

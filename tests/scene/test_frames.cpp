@@ -49,7 +49,7 @@ std::map<std::string, std::vector<double>> read_vtu(const fs::path& vtu) {
 }
 
 config::Config frames_config(std::int64_t& steps) {
-  auto c = dragdem::testing::tiny_bed("frames", kRoot);
+  auto c = dragdem::testing::tiny_bed("frames");
   c.intruder.travel = 1.0;
   c.output.checkpoint_every = 0;
   const auto ts = config::choose_time_step(c, c.intruder.velocity + c.time.impact_margin);

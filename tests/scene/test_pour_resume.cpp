@@ -29,7 +29,7 @@ const fs::path kRoot = fs::temp_directory_path() / ("dragdem-pour-test-" + std::
 
 config::Config tiny() {
   // Smaller than the shared tiny bed: these tests pour it a dozen times, under the sanitizers too.
-  auto c = dragdem::testing::tiny_bed("pour", kRoot);
+  auto c = dragdem::testing::tiny_bed("pour");
   c.bed.width = 12;
   c.bed.grains = 100;
   c.intruder.length_x = 2;

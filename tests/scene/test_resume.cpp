@@ -26,7 +26,7 @@ namespace fs = std::filesystem;
 const fs::path kRoot = fs::temp_directory_path() / ("dragdem-resume-test-" + std::to_string(getpid()));
 
 config::Config tiny() {
-  auto c = dragdem::testing::tiny_bed("resume", kRoot);
+  auto c = dragdem::testing::tiny_bed("resume");
   c.intruder.travel = 3;
   c.output.checkpoint_every = 0;
   return c;

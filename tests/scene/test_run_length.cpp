@@ -29,7 +29,7 @@ const fs::path kRoot = fs::temp_directory_path() / ("dragdem-run-length-test-" +
 
 // The tiny bed of test_resume, dragged long enough for a steady state.
 config::Config tiny(double target, double min_travel) {
-  auto c = dragdem::testing::tiny_bed("run-length", kRoot);
+  auto c = dragdem::testing::tiny_bed("run-length");
   c.intruder.travel = 12;
   c.intruder.target_error = target;
   c.intruder.min_travel = min_travel;

@@ -27,7 +27,7 @@ namespace fs = std::filesystem;
 // process, in parallel, and each suite set-up and tear-down removes it.
 const fs::path kRoot = fs::temp_directory_path() / ("dragdem-tile-test-" + std::to_string(getpid()));
 
-config::Config tiny() { return dragdem::testing::tiny_bed("tile", kRoot); }
+config::Config tiny() { return dragdem::testing::tiny_bed("tile"); }
 
 class Tile : public ::testing::Test {
  protected:

@@ -9,8 +9,10 @@ add_test(NAME Tools.BedDrift COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURC
 set_tests_properties(Tools.BedDrift PROPERTIES ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
 # `dragdem sweep --slurm` against a real Slurm (munged, slurmctld and slurmd
 # started by the script, one node on localhost): exit 77 where it cannot
-# run (not root, no Slurm and no apt), which CTest counts as skipped.
+# run (not root, no Slurm and no apt), which CTest counts as skipped. It runs
+# beside the other tests: it asserts what Slurm did, never how fast, and a
+# slower case only outlasts its 1-minute limit by more.
 if(DRAGDEM_SLURM_TEST)
   add_test(NAME Tools.SlurmTest COMMAND ${PROJECT_SOURCE_DIR}/tools/slurm-test $<TARGET_FILE:dragdem_cli>)
-  set_tests_properties(Tools.SlurmTest PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE LABELS slurm)
+  set_tests_properties(Tools.SlurmTest PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS slurm)
 endif()
