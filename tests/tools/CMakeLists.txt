@@ -11,8 +11,9 @@ set_tests_properties(Tools.BedDrift PROPERTIES ENVIRONMENT "PYTHONPATH=${PROJECT
 # started by the script, one node on localhost): exit 77 where it cannot
 # run (not root, no Slurm and no apt), which CTest counts as skipped. It runs
 # beside the other tests: it asserts what Slurm did, never how fast, and a
-# slower case only outlasts its 1-minute limit by more.
+# slower case only outlasts its 1-minute limit by more. Its COST starts it
+# first on a fresh build too, which has no timings to order the tests by.
 if(DRAGDEM_SLURM_TEST)
   add_test(NAME Tools.SlurmTest COMMAND ${PROJECT_SOURCE_DIR}/tools/slurm-test $<TARGET_FILE:dragdem_cli>)
-  set_tests_properties(Tools.SlurmTest PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS slurm)
+  set_tests_properties(Tools.SlurmTest PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 COST 1000 LABELS slurm)
 endif()
