@@ -74,11 +74,14 @@ std::int64_t replayed_stop(const fs::path& series, const config::Config& c, doub
 
 class RunLength : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    fs::remove_all(kRoot);
-    full_ = run_to(tiny(0, 0), kRoot / "full");
-  }
+  static void SetUpTestSuite() { fs::remove_all(kRoot); }
   static void TearDownTestSuite() { fs::remove_all(kRoot); }
+  // The run to the maximum travel, made by the first test of this process that
+  // replays it (each test is a process of its own under ctest; not every one needs it).
+  static const nlohmann::json& full() {
+    if (full_.is_null()) full_ = run_to(tiny(0, 0), kRoot / "full");
+    return full_;
+  }
   static nlohmann::json full_;
   // Met at 10 d of 12: after the errors became reliable (7 d) and by the error gate.
   static constexpr double kTarget = 0.15;
@@ -121,18 +124,18 @@ TEST(RunLengthRule, StopsOnlyWhenSteadyWithReliableAndSmallErrors) {
 
 TEST_F(RunLength, StopsAtTheReplayedCheckWithItsReason) {
   const auto s = run_to(tiny(kTarget, 2), kRoot / "target");
-  const double dt = full_["dt"];
-  const auto per_sample = std::llround(full_["sample_interval"].get<double>() / dt);
+  const double dt = full()["dt"];
+  const auto per_sample = std::llround(full()["sample_interval"].get<double>() / dt);
   const auto expected = replayed_stop(kRoot / "full" / "series.csv", tiny(kTarget, 2), dt, per_sample);
   ASSERT_GT(expected, 0) << "the tiny run never reaches the target: lower the test's kTarget";
-  ASSERT_LT(expected, full_["steps"].get<std::int64_t>());
+  ASSERT_LT(expected, full()["steps"].get<std::int64_t>());
   EXPECT_EQ(s["steps"].get<std::int64_t>(), expected);
   EXPECT_EQ(s["stop"]["reason"], "target_error");
   EXPECT_LE(s["stop"]["rel_error_F_D"].get<double>(), kTarget);
   EXPECT_LE(s["stop"]["rel_error_N"].get<double>(), kTarget);
   EXPECT_EQ(s["status"], "ok");
   EXPECT_TRUE(fs::exists(kRoot / "target" / "final.ckpt"));
-  EXPECT_EQ(full_["stop"]["reason"], "max_travel");
+  EXPECT_EQ(full()["stop"]["reason"], "max_travel");
 }
 
 TEST_F(RunLength, SameStopForOneAndTwoThreadsAndAfterAResume) {
@@ -154,8 +157,8 @@ TEST_F(RunLength, SameStopForOneAndTwoThreadsAndAfterAResume) {
 TEST_F(RunLength, NeverStopsBeforeTheMinimumTravel) {
   // A target any reliable steady state meets: only min_travel and the
   // reliability of the errors hold the run back.
-  const double dt = full_["dt"];
-  const auto per_sample = std::llround(full_["sample_interval"].get<double>() / dt);
+  const double dt = full()["dt"];
+  const auto per_sample = std::llround(full()["sample_interval"].get<double>() / dt);
   for (double min_travel : {3.0, 8.0, 9.1}) {
     const auto c = tiny(1.0, min_travel);
     const auto s = run_to(c, kRoot / ("easy" + std::to_string(min_travel)));
