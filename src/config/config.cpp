@@ -204,6 +204,7 @@ const std::vector<Field>& fields() {
     v.push_back(number("bed", "pour_spacing", 1.05, 10, false, [](Config& c) -> double& { return c.bed.pour_spacing; }));
     v.push_back(number("bed", "settle_ke", 0, kInf, true, [](Config& c) -> double& { return c.bed.settle_ke; }));
     v.push_back(number("bed", "settle_check", 0, kInf, true, [](Config& c) -> double& { return c.bed.settle_check; }));
+    v.push_back(number("bed", "settle_window", 0, kInf, false, [](Config& c) -> double& { return c.bed.settle_window; }));
     v.push_back(number("bed", "settle_max_time", 0, kInf, true, [](Config& c) -> double& { return c.bed.settle_max_time; }));
     v.push_back(boolean("bed", "allow_unsettled", [](Config& c) -> bool& { return c.bed.allow_unsettled; }));
     v.push_back(string("bed", "file", {}, true, [](Config& c) -> std::string& { return c.bed.file; }));

@@ -40,6 +40,7 @@ struct BedSection {
   double pour_spacing = 1.4;       // vertical spacing of the pour lattice (in d_max)
   double settle_ke = 1e-6;         // kinetic energy per grain below which the bed is settled
   double settle_check = 0.5;       // time between settle checks
+  double settle_window = 0;        // settled only when every check over this much time passes (0: one check)
   double settle_max_time = 400;    // give up settling after this simulated time
   bool allow_unsettled = false;    // use a bed that reached settle_max_time unsettled (a warning, not an error)
   std::string file;                // an existing bed checkpoint to reuse (skips pouring)

@@ -32,6 +32,7 @@ scene::SettleParams settle_params(const config::Config& c) {
   scene::SettleParams sp;
   sp.ke_per_grain = c.bed.settle_ke;
   sp.check_interval = c.bed.settle_check;
+  sp.window = c.bed.settle_window;
   sp.max_time = c.bed.settle_max_time;
   return sp;
 }
@@ -68,11 +69,13 @@ std::string bed_key(const config::Config& c) {
       m.contact.limit_damping, m.density, integrate::to_string(m.inertia), s.id, s.length_x, s.length_y,
       c.intruder.surface_diameter, c.intruder.depth, c.intruder.y.value_or(-1), c.intruder.x.value_or(-1), c.run.seed,
       c.time.dt, c.time.contact_steps);
-  // Exact bodies add their surface; particle-built beds keep the keys they always had.
-  const std::string keyed =
+  // Exact bodies add their surface, and a settle window itself: the beds poured
+  // before either existed keep the keys they always had.
+  std::string keyed =
       c.intruder.surface == body::SurfaceKind::Particles
           ? text
           : fmt::format("{}|{}|{}", text, body::surface_name(c.intruder.surface), c.intruder.corner_radius);
+  if (b.settle_window > 0) keyed += fmt::format("|window {}", b.settle_window);
   std::uint64_t h = 0;
   for (unsigned char ch : keyed) h = mix64(h ^ ch);
   return fmt::format("{:016x}", h);
@@ -123,6 +126,7 @@ struct Pour {
   scene::Scene scene;
   std::unique_ptr<engine::Engine> engine;
   std::optional<double> last_height;  // of a continued settle
+  std::optional<std::int64_t> quiet_since;  // ... and its passing run of checks
   double wall_before = 0;             // seconds spent by the invocations before
 };
 
@@ -148,6 +152,7 @@ Pour start_pour(const config::Config& c, const PrepareOptions& opt) {
                               "pour the bed from the start",
                               opt.pour_file.string()));
     p.last_height = ck.meta.at("last_height").get<double>();
+    if (ck.meta.contains("quiet_since")) p.quiet_since = ck.meta.at("quiet_since").get<std::int64_t>();
     p.wall_before = ck.meta.value("prepare_wall_seconds", 0.0);
     say(opt.quiet, fmt::format("[prepare] continuing the interrupted pour {} from t = {:.1f}", opt.pour_file.string(),
                                static_cast<double>(ck.step) * ck.dt));
@@ -161,9 +166,11 @@ Pour start_pour(const config::Config& c, const PrepareOptions& opt) {
   return p;
 }
 
-void save_pour(const config::Config& c, const fs::path& file, const engine::Engine& e, double last_height, double wall) {
-  io::write_checkpoint(file, checkpoint_of(e, {{"kind", "pour"}, {"bed_key", bed_key(c)}, {"last_height", last_height},
-                                               {"prepare_wall_seconds", wall}}));
+void save_pour(const config::Config& c, const fs::path& file, const engine::Engine& e, const scene::SettleResult& r,
+               double wall) {
+  json meta = {{"kind", "pour"}, {"bed_key", bed_key(c)}, {"last_height", r.last_height}, {"prepare_wall_seconds", wall}};
+  if (r.quiet_since) meta["quiet_since"] = *r.quiet_since;
+  io::write_checkpoint(file, checkpoint_of(e, meta));
 }
 
 const char* outcome_text(scene::SettleOutcome o) {
@@ -192,10 +199,11 @@ io::Checkpoint prepare_bed(const config::Config& c, const PrepareOptions& opt) {
   auto last_progress = t0, last_save = t0;
   scene::SettleHooks hooks;
   hooks.last_height = pour.last_height;
+  hooks.quiet_since = pour.quiet_since;
   hooks.stop = [&] { return stop_requested() || (opt.stop_at_step && e.step_count() == *opt.stop_at_step); };
   hooks.at_check = [&](const scene::SettleResult& r) {
     if (!opt.pour_file.empty() && c.output.checkpoint_every > 0 && seconds_since(last_save) > c.output.checkpoint_every) {
-      save_pour(c, opt.pour_file, e, r.last_height, pour.wall_before + seconds_since(t0));
+      save_pour(c, opt.pour_file, e, r, pour.wall_before + seconds_since(t0));
       last_save = std::chrono::steady_clock::now();
     }
     if (opt.quiet || c.output.progress_every <= 0 || seconds_since(last_progress) < c.output.progress_every) return;
@@ -207,7 +215,7 @@ io::Checkpoint prepare_bed(const config::Config& c, const PrepareOptions& opt) {
   const double wall = pour.wall_before + seconds_since(t0);
   if (res.outcome == scene::SettleOutcome::Stopped) {
     if (opt.pour_file.empty()) throw Interrupted(fmt::format("the pour was stopped at t = {:.1f}", res.time));
-    save_pour(c, opt.pour_file, e, res.last_height, wall);
+    save_pour(c, opt.pour_file, e, res, wall);
     throw Interrupted(fmt::format("the pour was stopped at t = {:.1f} and kept as {}: preparing the same bed again "
                                   "continues it",
                                   res.time, opt.pour_file.string()));

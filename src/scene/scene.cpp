@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "core/error.hpp"
@@ -257,8 +258,11 @@ SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleHooks&
     return s / grains;
   };
   const auto steps = std::max<std::int64_t>(1, std::llround(p.check_interval / e.params().dt));
+  const double window = p.window / e.params().dt;  // a window past any settle never ends
+  const auto window_steps = window < 9e18 ? std::llround(window) : std::numeric_limits<std::int64_t>::max();
   SettleResult r;
   r.last_height = hooks.last_height.value_or(mean_height());
+  r.quiet_since = hooks.quiet_since;
   r.time = e.time();
   // The time limit is looked at on check steps only, as the checks come.
   while (e.step_count() % steps != 0 || e.time() < p.max_time) {
@@ -274,7 +278,9 @@ SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleHooks&
     const double h = mean_height();
     const bool still = std::fabs(h - r.last_height) < p.height_change;
     r.last_height = h;
-    if (r.ke_per_grain < p.ke_per_grain && still) {
+    if (!(r.ke_per_grain < p.ke_per_grain && still)) r.quiet_since.reset();
+    else if (!r.quiet_since) r.quiet_since = e.step_count();
+    if (r.quiet_since && e.step_count() - *r.quiet_since >= window_steps) {
       r.outcome = SettleOutcome::Settled;
       return r;
     }

@@ -80,6 +80,9 @@ struct SettleParams {
   double height_change = 1e-3; // ... and when the mean grain height moves less than this per check
   double check_interval = 0.5;
   double max_time = 400;
+  // ... at every check over this much time: a deep bed bounces as a whole and
+  // passes one check at each turning point (results/paper-box/README.md).
+  double window = 0;
 };
 enum class SettleOutcome { Settled, TimeUp, Stopped };
 struct SettleResult {
@@ -87,6 +90,7 @@ struct SettleResult {
   double time = 0;          // since the pour began (engine step 0)
   double ke_per_grain = 0;  // at the last check
   double last_height = 0;   // the mean grain height at the last check: what a continued settle compares with
+  std::optional<std::int64_t> quiet_since;  // the step of the first check of the passing run that is still going on
 };
 // A settle's hooks. The checks fall on engine steps that are multiples of the
 // check interval, counted from the pour's step 0, so a settle stopped anywhere
@@ -96,6 +100,7 @@ struct SettleHooks {
   std::function<void(const SettleResult&)> at_check;  // after each unsettled check: progress, a periodic checkpoint
   std::function<bool()> stop;                         // polled after every step: true ends it as Stopped
   std::optional<double> last_height;                  // continues a stopped settle
+  std::optional<std::int64_t> quiet_since;            // ... and its passing run, if one was going on
 };
 SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleHooks& hooks = {});
 

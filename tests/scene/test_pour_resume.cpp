@@ -125,6 +125,26 @@ TEST_F(PourResume, AContinuedSettleChecksOnTheSameSteps) {
   EXPECT_EQ(rb.ke_per_grain, ra.ke_per_grain);
 }
 
+// A settle window: settled only once every check over the window passed, and
+// a pour stopped inside that passing run carries it and ends on the same bed.
+TEST_F(PourResume, AWindowedSettleWaitsOutItsWindowAndContinuesToTheSameBed) {
+  auto windowed = tiny();
+  windowed.bed.settle_window = 1.0;
+  EXPECT_NE(run::bed_key(windowed), run::bed_key(tiny())) << "a window makes another bed";
+  const auto one_check = run::prepare_bed(tiny(), stopping_at({}, {}));
+  const auto straight = run::prepare_bed(windowed, stopping_at({}, {}));
+  ASSERT_TRUE(straight.meta.value("settled", false));
+  const auto window = std::llround(windowed.bed.settle_window / straight.dt);
+  // No passing check comes before the first one, where the one-check settle ended.
+  EXPECT_GE(straight.step, one_check.step + window);
+  const fs::path pour = kRoot / "windowed.pour.ckpt";
+  EXPECT_THROW(run::prepare_bed(windowed, stopping_at(straight.step - window / 2, pour)), run::Interrupted);
+  EXPECT_TRUE(io::read_checkpoint(pour).meta.contains("quiet_since")) << "stopped inside the passing run";
+  const auto resumed = run::prepare_bed(windowed, stopping_at({}, pour));
+  EXPECT_EQ(resumed.step, straight.step);
+  EXPECT_TRUE(state_of(resumed) == state_of(straight)) << "the continued windowed pour differs from the straight one";
+}
+
 TEST_F(PourResume, StoringTheBedRemovesItsPourCheckpoint) {
   const fs::path bed = kRoot / "stored" / "bed-x.ckpt";
   fs::create_directories(bed.parent_path());
