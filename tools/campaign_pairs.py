@@ -1,0 +1,55 @@
+"""What the tools that compare two campaigns case by case share.
+
+A campaign database keeps each case's configuration as `case_spec`, one
+`section.key = value` per line. Two cases form a pair only when their
+configurations agree in every key but the ones the comparison is about (and
+where the bed lives, which is not what it is): a tool that compared them
+otherwise would report the effect of something else.
+"""
+import math
+import sqlite3
+
+# Where a bed is kept, not what it is: two campaigns may share a cache or not.
+LOCATION_KEYS = ("bed.cache", "bed.file")
+
+
+class PairError(Exception):
+    """Bad input, with a message that names the database or the key."""
+
+
+def open_ro(db_path):
+    """A read-only connection: a comparison never writes into a campaign."""
+    try:
+        return sqlite3.connect(f"file:{db_path}?mode=ro", uri=True)
+    except sqlite3.Error as e:
+        raise PairError(f"'{db_path}': cannot open ({e})")
+
+
+def parse_spec(text):
+    """A case's configuration as the database keeps it: {"section.key": "value"}."""
+    spec = {}
+    for line in (text or "").splitlines():
+        if "=" in line:
+            k, v = line.split("=", 1)
+            spec[k.strip()] = v.strip()
+    return spec
+
+
+def check_same_but(a, b, label, differing, what):
+    """Raises PairError when specs a and b differ in a key outside `differing`.
+
+    `differing` holds full keys ("bed.width") or last parts ("surface", for
+    intruder.surface); `what` names them in the message ("the surface").
+    """
+    for key in sorted(set(a) | set(b)):
+        if key in differing or key.split(".")[-1] in differing or key in LOCATION_KEYS:
+            continue
+        if a.get(key) != b.get(key):
+            raise PairError(f"{label}: the two campaigns differ in {key} ({a.get(key)!r} against {b.get(key)!r}), "
+                            f"not only in {what}")
+
+
+def z_score(m1, e1, m2, e2):
+    """(m2 - m1) / sqrt(e1^2 + e2^2); nan when neither has an error."""
+    s = math.hypot(e1 or 0.0, e2 or 0.0)
+    return (m2 - m1) / s if s > 0 else float("nan")
