@@ -10,7 +10,9 @@
 #include "campaign/database.hpp"
 #include "fmt/format.h"
 #include "config/time_step.hpp"
+#include "run/bed.hpp"
 #include "run/drag_run.hpp"
+#include "scene/scene.hpp"
 
 namespace dragdem::campaign {
 namespace fs = std::filesystem;
@@ -33,12 +35,22 @@ CaseCost case_cost(const Case& c) {
 double bed_steps(const Case& c, const EstimateOptions& opt) {
   // The pour's dt is the contact time at the fall speed; the drag's at v = 1 is close enough.
   const auto ts = config::choose_time_step(c.config, 2.0 + c.config.time.impact_margin);
-  return opt.settle_time / ts.dt;
+  return bed_settle_time(c, opt) / ts.dt;
 }
 
 double hours(double grain_steps, double ns) { return grain_steps * ns * 1e-9 / 3600; }
 
+std::string settle_range(const CampaignCost& t) {
+  const auto lo = fmt::format("{:.0f}", t.bed_settle_min), hi = fmt::format("{:.0f}", t.bed_settle_max);
+  return lo == hi ? lo : fmt::format("{} to {}", lo, hi);
+}
+
 }  // namespace
+
+double bed_settle_time(const Case& c, const EstimateOptions& opt) {
+  const double h = scene::predicted_surface(run::bed_params(c.config), run::shape_of(c.config));
+  return std::min(c.config.bed.settle_max_time, std::max(opt.settle_time_min, opt.settle_time_per_height * h));
+}
 
 double bed_grain_steps(const Case& c, const EstimateOptions& opt) { return bed_steps(c, opt) * c.config.bed.grains; }
 
@@ -68,8 +80,12 @@ CampaignCost estimate(const Campaign& cp, const std::vector<std::string>& done_d
       t.longest_case_steps = k.steps_max;
     }
     // A bed already in the cache costs nothing.
-    if (!c.bed_file.empty() && !fs::exists(c.bed_file) && beds.insert(c.bed_key).second)
+    if (!c.bed_file.empty() && !fs::exists(c.bed_file) && beds.insert(c.bed_key).second) {
       t.bed_grain_steps += bed_grain_steps(c, opt);
+      const double ts = bed_settle_time(c, opt);
+      t.bed_settle_min = beds.size() == 1 ? ts : std::min(t.bed_settle_min, ts);
+      t.bed_settle_max = std::max(t.bed_settle_max, ts);
+    }
   }
   t.beds = beds.size();
   return t;
@@ -101,12 +117,14 @@ void print_estimate(std::ostream& out, const Campaign& cp, const std::vector<std
   const auto t = estimate(cp, done_dirs, opt);
   const int cores = std::max(1, (cp.jobs > 0 ? cp.jobs : 1) * cp.threads_per_case);
   out << fmt::format(
-      "{} cases ({} left), {} beds to pour (about {:.2f} core-h at t = {} each)\n"
+      "{} cases ({} left), {} beds to pour (about {:.2f} core-h, settling for t = {}: {} x the predicted surface "
+      "height, at least {})\n"
       "drag: {:.3g} grain-steps at the maximum travel ({:.1f} core-h), {:.3g} if every run stopped at min_travel "
       "({:.1f} core-h)\n"
       "longest case: {:.3g} steps, {:.1f} core-h\n"
       "on {} cores ({} job{} x {} thread{}): {:.1f} h at most, {:.1f} h at least, beds included\n",
-      t.cases, t.cases_left, t.beds, hours(t.bed_grain_steps, ns), opt.settle_time, t.grain_steps_max,
+      t.cases, t.cases_left, t.beds, hours(t.bed_grain_steps, ns), settle_range(t),
+      opt.settle_time_per_height, opt.settle_time_min, t.grain_steps_max,
       hours(t.grain_steps_max, ns), t.grain_steps_min, hours(t.grain_steps_min, ns), t.longest_case_steps,
       hours(t.longest_case_grain_steps, ns), cores, cp.jobs, cp.jobs == 1 ? "" : "s", cp.threads_per_case,
       cp.threads_per_case == 1 ? "" : "s",

@@ -15,20 +15,32 @@ struct EstimateOptions {
   // reference bed ran at 37 to 45 ns on this project's 2-core machines
   // (docs/performance.md).
   double ns_per_grain_step = 45;
-  // Simulated time a bed takes to pour and settle: the study's 7000-grain
-  // bed settled after t = 28 (29 s on 2 threads).
-  double settle_time = 30;
+  // Simulated time a bed takes to pour and settle, per unit of its predicted
+  // surface height: deeper beds take longer to fall and to stop ringing.
+  // Fitted to the beds of results/ (docs/campaigns.md, "examples/study.toml"):
+  // the campaigns' mean t / H is 0.37 to 0.85 at H = 48 to 97 (mu = 0.1 settles
+  // fastest), 0.72 at 140 and 0.61 at 198.
+  double settle_time_per_height = 0.6;
+  // ... and at least this: a shallow bed's fall and first settling take about
+  // as long whatever its height (the quick campaign's H = 24 beds: t = 16 to 59).
+  double settle_time_min = 25;
 };
 
 struct CampaignCost {
   std::size_t cases = 0, cases_left = 0, beds = 0;
   double grain_steps_max = 0, grain_steps_min = 0, bed_grain_steps = 0;
+  double bed_settle_min = 0, bed_settle_max = 0;  // the beds' bed_settle_time, shortest and longest
   double longest_case_steps = 0, longest_case_grain_steps = 0;
 };
 
 // The cost of the campaign's cases; done_dirs lists the case directories
 // already done (they cost nothing), empty for a fresh campaign.
 CampaignCost estimate(const Campaign& cp, const std::vector<std::string>& done_dirs, const EstimateOptions& opt);
+
+// The simulated time the bed of a case is expected to take to pour and
+// settle: settle_time_per_height times its predicted surface, at least
+// settle_time_min, at most bed.settle_max_time (where the pour stops).
+double bed_settle_time(const Case& c, const EstimateOptions& opt);
 
 // The estimated grain-steps of pouring and settling the bed of a case.
 double bed_grain_steps(const Case& c, const EstimateOptions& opt);

@@ -176,8 +176,9 @@ SlurmPlan plan_slurm(const Campaign& cp, const std::vector<std::size_t>& cases, 
     bed_s = std::max(bed_s, bed_grain_steps(c, eo) * opt.ns_per_grain_step * 1e-9 / cpus);
   }
   if (!bj.items.empty()) {
-    // A pour cannot be continued from a checkpoint: a generous limit (the
-    // settling time of the estimate is a guess; the paper's beds settle 2 to 3 times longer).
+    // A generous limit: the settling time of the estimate is a fit that
+    // misses single beds by up to 2.2 times (docs/campaigns.md), and a pour
+    // stopped at its limit is continued only when the campaign is submitted again.
     bj.time_limit = std::min(max_limit(opt), ladder_up(std::max(3600.0, 4 * bed_s * opt.margin + kStartupSeconds)));
     bj.script = dir / fmt::format("{}-{}-beds.sh", cp.name, stamp);
     bj.text = header(cp, opt, bj, cpus, "beds") + bed_body();

@@ -80,9 +80,6 @@ Intruder intruder_from_json(const nlohmann::json& j) {
   return in;
 }
 
-namespace {
-
-// The surface predicted from the grains' total area at the guessed packing.
 double predicted_surface(const BedParams& bed, const body::ShapeSpec& shape) {
   double grain_area = 0;
   for (int i = 0; i < bed.grains; ++i) {
@@ -91,6 +88,8 @@ double predicted_surface(const BedParams& bed, const body::ShapeSpec& shape) {
   }
   return bed.wall_diameter + (grain_area + body::area(shape)) / (bed.width * bed.packing_fraction);
 }
+
+namespace {
 
 // Refuses an intruder (its bounding box `env` about its centre) that would
 // touch the wall, sit above the bed or not fit in the box.

@@ -61,6 +61,10 @@ struct Scene {
   double expected_surface = 0;
 };
 
+// The free surface the pour expects: the wall plus the grains' and the
+// intruder's area spread over the width at bed.packing_fraction.
+double predicted_surface(const BedParams& bed, const body::ShapeSpec& shape);
+
 // The bottom wall plus the intruder at its place, plus the grains at random
 // non-overlapping positions of a jittered lattice above the wall that skips
 // the intruder, at rest, ready to fall.

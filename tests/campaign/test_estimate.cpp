@@ -9,7 +9,9 @@
 #include "campaign/estimate.hpp"
 #include "fmt/format.h"
 #include "config/time_step.hpp"
+#include "run/bed.hpp"
 #include "run/drag_run.hpp"
+#include "scene/scene.hpp"
 
 namespace {
 
@@ -65,6 +67,33 @@ TEST(Estimate, PrintsTheHoursAtTheGivenSpeed) {
   const auto t = campaign::estimate(cp, {}, o);
   EXPECT_NE(os.str().find("4 cases (4 left)"), std::string::npos) << os.str();
   EXPECT_NE(os.str().find(fmt::format("({:.1f} core-h)", t.grain_steps_max / 3600)), std::string::npos) << os.str();
+}
+
+// The beds' settle time follows their predicted height. Against what the
+// campaigns measured (summary.json's bed_settle_time): the study's 7000-grain
+// beds (H = 67) settled at t = 25 to 77 and the paper's 63000-grain beds
+// (H = 198) at t = 121; a constant t = 30, the old guess, was 4 times short there.
+TEST(Estimate, ABedSettlesForATimeThatGrowsWithItsHeight) {
+  const campaign::EstimateOptions o;
+  const auto study = campaign::load_campaign(kExamples / "study.toml");
+  const auto paper = campaign::load_campaign(kExamples / "paper-box.toml");
+  const auto& c7000 = study.cases.front();
+  const auto& c63000 = paper.cases.front();
+  ASSERT_EQ(c7000.config.bed.grains, 7000);
+  ASSERT_EQ(c63000.config.bed.grains, 63000);
+  const double h7000 = scene::predicted_surface(run::bed_params(c7000.config), run::shape_of(c7000.config));
+  EXPECT_NEAR(campaign::bed_settle_time(c7000, o), o.settle_time_per_height * h7000, 1e-9);
+  EXPECT_GT(campaign::bed_settle_time(c7000, o), 25.0);
+  EXPECT_LT(campaign::bed_settle_time(c7000, o), 77.0);
+  EXPECT_NEAR(campaign::bed_settle_time(c63000, o), 121.0, 0.15 * 121.0);
+  // A pour stops at settle_max_time, and so does its cost.
+  auto capped = c63000;
+  capped.config.bed.settle_max_time = 50;
+  EXPECT_EQ(campaign::bed_settle_time(capped, o), 50.0);
+  // A shallow bed takes at least settle_time_min.
+  const auto quick = campaign::load_campaign(kExamples / "quick.toml");
+  EXPECT_EQ(campaign::bed_settle_time(quick.cases.front(), o), o.settle_time_min);
+  EXPECT_LT(campaign::bed_grain_steps(capped, o), campaign::bed_grain_steps(c63000, o));
 }
 
 }  // namespace
