@@ -125,9 +125,8 @@ namespace {
 struct Pour {
   scene::Scene scene;
   std::unique_ptr<engine::Engine> engine;
-  std::optional<double> last_height;  // of a continued settle
-  std::optional<std::int64_t> quiet_since;  // ... and its passing run of checks
-  double wall_before = 0;             // seconds spent by the invocations before
+  std::optional<scene::SettleState> resume;  // of a continued settle
+  double wall_before = 0;                    // seconds spent by the invocations before
 };
 
 Pour start_pour(const config::Config& c, const PrepareOptions& opt) {
@@ -151,8 +150,8 @@ Pour start_pour(const config::Config& c, const PrepareOptions& opt) {
       throw Error(fmt::format("{}: not an interrupted pour of this bed (its kind, bed key or dt differ); remove it to "
                               "pour the bed from the start",
                               opt.pour_file.string()));
-    p.last_height = ck.meta.at("last_height").get<double>();
-    if (ck.meta.contains("quiet_since")) p.quiet_since = ck.meta.at("quiet_since").get<std::int64_t>();
+    p.resume = scene::SettleState{ck.meta.at("last_height").get<double>(), std::nullopt};
+    if (ck.meta.contains("quiet_since")) p.resume->quiet_since = ck.meta.at("quiet_since").get<std::int64_t>();
     p.wall_before = ck.meta.value("prepare_wall_seconds", 0.0);
     say(opt.quiet, fmt::format("[prepare] continuing the interrupted pour {} from t = {:.1f}", opt.pour_file.string(),
                                static_cast<double>(ck.step) * ck.dt));
@@ -168,8 +167,9 @@ Pour start_pour(const config::Config& c, const PrepareOptions& opt) {
 
 void save_pour(const config::Config& c, const fs::path& file, const engine::Engine& e, const scene::SettleResult& r,
                double wall) {
-  json meta = {{"kind", "pour"}, {"bed_key", bed_key(c)}, {"last_height", r.last_height}, {"prepare_wall_seconds", wall}};
-  if (r.quiet_since) meta["quiet_since"] = *r.quiet_since;
+  json meta = {{"kind", "pour"}, {"bed_key", bed_key(c)}, {"last_height", r.state.last_height},
+               {"prepare_wall_seconds", wall}};
+  if (r.state.quiet_since) meta["quiet_since"] = *r.state.quiet_since;
   io::write_checkpoint(file, checkpoint_of(e, meta));
 }
 
@@ -198,8 +198,7 @@ io::Checkpoint prepare_bed(const config::Config& c, const PrepareOptions& opt) {
   auto seconds_since = [](auto t) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count(); };
   auto last_progress = t0, last_save = t0;
   scene::SettleHooks hooks;
-  hooks.last_height = pour.last_height;
-  hooks.quiet_since = pour.quiet_since;
+  hooks.resume = pour.resume;
   hooks.stop = [&] { return stop_requested() || (opt.stop_at_step && e.step_count() == *opt.stop_at_step); };
   hooks.at_check = [&](const scene::SettleResult& r) {
     if (!opt.pour_file.empty() && c.output.checkpoint_every > 0 && seconds_since(last_save) > c.output.checkpoint_every) {

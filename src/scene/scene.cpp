@@ -257,11 +257,12 @@ SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleHooks&
     return s / grains;
   };
   const auto steps = std::max<std::int64_t>(1, std::llround(p.check_interval / e.params().dt));
-  const double window = p.window / e.params().dt;  // a window past any settle never ends
+  // A window of more steps than an int64 holds (settle_window = 1e30, say)
+  // would overflow llround; it means "never settled", as the largest count does.
+  const double window = p.window / e.params().dt;
   const auto window_steps = window < 9e18 ? std::llround(window) : std::numeric_limits<std::int64_t>::max();
   SettleResult r;
-  r.last_height = hooks.last_height.value_or(mean_height());
-  r.quiet_since = hooks.quiet_since;
+  r.state = hooks.resume.value_or(SettleState{mean_height(), std::nullopt});
   r.time = e.time();
   // The time limit is looked at on check steps only, as the checks come.
   while (e.step_count() % steps != 0 || e.time() < p.max_time) {
@@ -275,11 +276,12 @@ SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleHooks&
     r.time = e.time();
     r.ke_per_grain = e.kinetic_energy() / grains;
     const double h = mean_height();
-    const bool still = std::fabs(h - r.last_height) < p.height_change;
-    r.last_height = h;
-    if (!(r.ke_per_grain < p.ke_per_grain && still)) r.quiet_since.reset();
-    else if (!r.quiet_since) r.quiet_since = e.step_count();
-    if (r.quiet_since && e.step_count() - *r.quiet_since >= window_steps) {
+    auto& quiet = r.state.quiet_since;
+    const bool still = std::fabs(h - r.state.last_height) < p.height_change;
+    r.state.last_height = h;
+    if (!(r.ke_per_grain < p.ke_per_grain && still)) quiet.reset();
+    else if (!quiet) quiet = e.step_count();
+    if (quiet && e.step_count() - *quiet >= window_steps) {
       r.outcome = SettleOutcome::Settled;
       return r;
     }

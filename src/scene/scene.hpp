@@ -89,22 +89,26 @@ struct SettleParams {
   double window = 0;
 };
 enum class SettleOutcome { Settled, TimeUp, Stopped };
+// What the checks carry from one to the next, and so what a stopped settle
+// needs besides its engine to continue on the same checks.
+struct SettleState {
+  double last_height = 0;                   // the mean grain height at the last check
+  std::optional<std::int64_t> quiet_since;  // the step of the first check of the passing run still going on
+};
 struct SettleResult {
   SettleOutcome outcome = SettleOutcome::TimeUp;
   double time = 0;          // since the pour began (engine step 0)
   double ke_per_grain = 0;  // at the last check
-  double last_height = 0;   // the mean grain height at the last check: what a continued settle compares with
-  std::optional<std::int64_t> quiet_since;  // the step of the first check of the passing run that is still going on
+  SettleState state;
 };
 // A settle's hooks. The checks fall on engine steps that are multiples of the
 // check interval, counted from the pour's step 0, so a settle stopped anywhere
-// and continued from a checkpoint of its engine (with `last_height`) checks
-// and ends on the same steps as one that never stopped.
+// and continued from a checkpoint of its engine (with its `state`) checks and
+// ends on the same steps as one that never stopped.
 struct SettleHooks {
   std::function<void(const SettleResult&)> at_check;  // after each unsettled check: progress, a periodic checkpoint
   std::function<bool()> stop;                         // polled after every step: true ends it as Stopped
-  std::optional<double> last_height;                  // continues a stopped settle
-  std::optional<std::int64_t> quiet_since;            // ... and its passing run, if one was going on
+  std::optional<SettleState> resume;                  // continues a stopped settle
 };
 SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleHooks& hooks = {});
 

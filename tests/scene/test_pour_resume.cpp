@@ -117,7 +117,7 @@ TEST_F(PourResume, AContinuedSettleChecksOnTheSameSteps) {
   ASSERT_EQ(first.outcome, scene::SettleOutcome::Stopped);
   auto cont = run::engine_from(run::checkpoint_of(*b, {}), ep_b);
   hooks.stop = {};
-  hooks.last_height = first.last_height;
+  hooks.resume = first.state;
   const auto rb = scene::settle(*cont, sp, hooks);
   EXPECT_EQ(parts, once);
   EXPECT_EQ(rb.outcome, ra.outcome);

@@ -4,7 +4,6 @@
 // every test of a ctest run shares (emptied at the run's start), so each bed
 // is poured once per run, not once per test process; a test of the pour
 // itself calls run::prepare_bed, which never reads a cache.
-#include <filesystem>
 #include <string>
 
 #include "config/config.hpp"
