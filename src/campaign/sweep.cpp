@@ -1,7 +1,7 @@
 // dragdem sweep: run (or resume) a campaign. One event loop in the parent
 // starts `dragdem run` for each pending case, and `dragdem prepare` for a
-// bed that is not cached yet just before its first case, up to `jobs`
-// children at once, and
+// bed that is not cached yet when no case is left on the beds in hand, up
+// to `jobs` children at once, and
 // records every state change in the database in one transaction. Killing
 // the sweep at any point loses at most the cases that were running: they
 // are found 'running' at the next start and run again.
@@ -549,25 +549,28 @@ void Sweep::handle_signals() {
 }
 
 // Down the queue (the most expensive case first): the first pending case
-// whose bed is ready runs; a missing bed on the way is prepared first. Beds
-// come just before the cases that need them, so cases start at once and a
-// sweep stopped early has poured no bed it did not use (beds are not kept
-// in the repository; a fresh clone pours them again). `next`: queue_ before
-// this index has been launched or failed.
+// whose bed is ready runs. Only when no pending case has a ready bed is the
+// bed of the first case waiting for one prepared, so the beds in hand are
+// used up before another is poured. Beds are not kept in the repository and
+// a fresh clone (or a new session) pours them again: a sweep stopped at any
+// point leaves at most about `jobs` beds with cases still to run, not one
+// for every expensive case it started. `next`: queue_ before this index has
+// been launched or failed.
 void Sweep::launch_ready(std::size_t& next) {
   while (!stopping_ && static_cast<int>(running_.size()) < jobs_) {
-    bool launched = false;
     while (next < queue_.size() && status_[queue_[next]] != CaseStatus::Pending) ++next;
-    for (std::size_t q = next; q < queue_.size() && !launched; ++q) {
+    std::optional<std::size_t> ready, to_pour;
+    for (std::size_t q = next; q < queue_.size() && !ready; ++q) {
       const std::size_t i = queue_[q];
       if (status_[i] != CaseStatus::Pending) continue;
       const int b = bed_of_[i];
       const BedState bed = b < 0 ? BedState::Ready : beds_[static_cast<std::size_t>(b)].state;
-      if (bed == BedState::Missing) launch_prepare(static_cast<std::size_t>(b));
-      else if (bed == BedState::Ready) launch_case(i);
-      launched = bed == BedState::Missing || bed == BedState::Ready;
+      if (bed == BedState::Ready) ready = i;
+      else if (bed == BedState::Missing && !to_pour) to_pour = static_cast<std::size_t>(b);
     }
-    if (!launched) break;
+    if (ready) launch_case(*ready);
+    else if (to_pour) launch_prepare(*to_pour);
+    else break;
   }
 }
 

@@ -597,19 +597,28 @@ TEST_F(Sweep, SmokeRunsEveryCaseOnceAndAResumeRerunsNothing) {
   expect_complete(out(), 4);
 }
 
-// With one job the order is plain: the first bed, its first case, and only
-// then the second bed. A sweep stopped after its first case has poured one
-// bed, not every bed of the campaign.
-TEST_F(Sweep, EachBedIsPreparedJustBeforeItsFirstCase) {
+// With one job the order is plain: the first bed, every case on it, and
+// only then the second bed, though the queue runs the most expensive case
+// of each bed first. Beds are not kept in the repository, so a sweep
+// stopped early (the end of a session, a job's time limit) leaves no half-
+// used beds behind to pour again.
+TEST_F(Sweep, EachBedIsPreparedWhenTheBedsInHandHaveNoCaseLeft) {
   const auto r = sweep(smoke(), "-j 1");
   ASSERT_EQ(r.code, 0) << r;
-  const auto first_bed = r.output.find("preparing bed");
-  ASSERT_NE(first_bed, std::string::npos) << r;
-  const auto first_done = r.output.find("[sweep] done ", first_bed);
-  ASSERT_NE(first_done, std::string::npos) << r;
-  const auto second_bed = r.output.find("preparing bed", first_bed + 1);
-  ASSERT_NE(second_bed, std::string::npos) << r;
-  EXPECT_LT(first_done, second_bed) << r;
+  const std::regex preparing(R"(\[sweep\] preparing bed \S+ \((S\d),)"), done(R"(\[sweep\] done \S+ (S\d) )");
+  std::vector<std::string> order;  // "bed S1", "case S1", ...
+  std::istringstream lines(r.output);
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch m;
+    if (std::regex_search(line, m, preparing)) order.push_back("bed " + m[1].str());
+    else if (std::regex_search(line, m, done)) order.push_back("case " + m[1].str());
+  }
+  ASSERT_EQ(order.size(), 6u) << r;
+  const std::string a = order.front().substr(4), b = order.back().substr(5);  // "bed S1", "case S3"
+  EXPECT_NE(a, b) << r;
+  EXPECT_EQ(order, (std::vector<std::string>{"bed " + a, "case " + a, "case " + a, "bed " + b, "case " + b,
+                                             "case " + b}))
+      << r;
   expect_complete(out(), 4);
   // Each bed's log says how its pour went.
   int logs = 0;
