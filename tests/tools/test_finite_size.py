@@ -79,6 +79,20 @@ class FiniteSize(unittest.TestCase):
         if importlib.util.find_spec("matplotlib"):
             self.assertTrue(os.path.getsize(os.path.join(self.out, "figures", "finite_size_width.png")) > 1000)
 
+    def test_every_width_present_is_a_column_and_the_widest_ends_the_trend(self):
+        make_db(self.db, dict(SYSTEMS, W300=(300, 30)))
+        p = self.run_tool(self.db, self.out)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        report = open(os.path.join(self.out, "REPORT.md")).read()
+        self.assertIn("box width W = 50, 100, 200, 300 at h = 30", report)
+        width = report[report.index("## Against W"):report.index("## Against h")]
+        self.assertIn("| F_D | v | W = 50 | W = 100 | W = 200 | W = 300 |", width)
+        s1_s6 = [l for l in width.splitlines() if "v=0.5: F_D(S1) > F_D(S6)" in l][0]
+        self.assertIn("holds (z = 8.5)", s1_s6)   # W = 300: 12 / 1.41
+        claims = report[report.index("## What the series says"):]
+        drag_low = claims[claims.index("`drag_low`"):claims.index("`drag_high`")]
+        self.assertIn("at W = 300: 6 holds", drag_low)
+
     def test_w100_from_the_study(self):
         # The finite-size campaign without W100; the study's velocity cases (one other
         # shape and velocity beside, which must be left out) give it.
