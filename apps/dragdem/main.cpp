@@ -23,6 +23,7 @@
 #include "fmt/ranges.h"
 #include "io/checkpoint.hpp"
 #include "campaign/estimate.hpp"
+#include "campaign/reuse.hpp"
 #include "campaign/slurm.hpp"
 #include "campaign/slurm_task.hpp"
 #include "campaign/sweep.hpp"
@@ -263,7 +264,11 @@ struct SweepCommand {
     if (estimate) {
       const auto cp = campaign::load_campaign(file);
       std::ostringstream os;
-      campaign::print_estimate(os, cp, campaign::done_case_dirs(cp.database()), est_opt);
+      auto done = campaign::done_case_dirs(cp.database());
+      const auto reusable = campaign::find_reusable(cp);
+      for (std::size_t i = 0; i < cp.cases.size(); ++i)
+        if (reusable[i]) done.push_back(cp.cases[i].dir);  // a sweep takes it, not runs it
+      campaign::print_estimate(os, cp, done, est_opt);
       fmt::print("{}", os.str());
       return 0;
     }

@@ -26,7 +26,7 @@ namespace {
 
 const std::vector<std::string> kSections = {"campaign", "base", "grid", "analysis"};
 const std::vector<std::string> kCampaignKeys = {"name", "output", "jobs", "threads_per_case", "replicas",
-                                                "retry_failed"};
+                                                "retry_failed", "reuse"};
 const std::vector<std::string> kGridKeys = {"name", "series", "shapes", "mu", "velocities", "depths", "base"};
 const std::vector<std::string> kAnalysisKeys = {"regime1", "regime2", "regime3", "nsat"};
 const std::vector<std::string> kShapes = {"S1", "S2", "S3", "S4", "S5", "S6", "S7"};
@@ -298,6 +298,16 @@ void check_sections(const toml::table& root, const std::string& src) {
   }
 }
 
+// An array of paths, relative to the campaign file's directory.
+std::vector<fs::path> read_paths(const toml::node& n, const std::string& where, const fs::path& dir) {
+  const auto* a = n.as_array();
+  if (!a) bad(where, n, "an array of paths, e.g. [\"../other/data/campaign.sqlite\"]");
+  std::vector<fs::path> out;
+  for (std::size_t i = 0; i < a->size(); ++i)
+    out.push_back(resolve(dir, read_string(*a->get(i), fmt::format("{}[{}]", where, i))));
+  return out;
+}
+
 // [campaign]; also resolves the output directory, which defaults by the name.
 void read_campaign_section(const toml::table& root, const std::string& src, Campaign& cp) {
   std::string output;
@@ -316,6 +326,7 @@ void read_campaign_section(const toml::table& root, const std::string& src, Camp
       if (!v->is_boolean()) bad(w("retry_failed"), *v, "true or false");
       cp.retry_failed = *v->value<bool>();
     }
+    if (auto* v = t.get("reuse")) cp.reuse = read_paths(*v, w("reuse"), cp.dir);
   }
   if (!safe_name(cp.name))
     throw Error(fmt::format("{}: the campaign has no usable name (the file name '{}' is not one): set campaign.name",

@@ -1,7 +1,8 @@
 #pragma once
 // A campaign file (TOML) parsed, validated and expanded into its cases.
 //
-//   [campaign]  name, output, jobs, threads_per_case, replicas, retry_failed
+//   [campaign]  name, output, jobs, threads_per_case, replicas, retry_failed,
+//               reuse (other campaigns' databases whose identical finished cases count)
 //   [base]      a run configuration applied to every case ([base.bed], or
 //               dotted keys bed.width = 24 under [base]: the same thing in TOML)
 //   [[grid]]    name, series (default: name), shapes, mu, velocities,
@@ -68,6 +69,7 @@ struct Campaign {
   int threads_per_case = 1;
   int replicas = 1;
   bool retry_failed = true;      // on a new start, failed cases are run again
+  std::vector<std::filesystem::path> reuse;  // absolute: databases whose identical finished cases are taken
   std::vector<Grid> grids;
   Analysis analysis;
   std::vector<Case> cases;

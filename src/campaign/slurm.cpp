@@ -8,9 +8,11 @@
 #include <fstream>
 #include <sstream>
 
+#include "campaign/reuse.hpp"
 #include "campaign/slurm_task.hpp"
 #include "core/error.hpp"
 #include "fmt/format.h"
+#include "fmt/ranges.h"
 #include "io/atomic_file.hpp"
 
 namespace fs = std::filesystem;
@@ -272,12 +274,22 @@ std::optional<std::map<std::string, std::string>> slurm_states(const Campaign& c
 
 int submit_slurm(const fs::path& campaign_file, const SlurmOptions& opt) {
   const auto cp = load_campaign(campaign_file);
+  const auto reusable = find_reusable(cp);  // before anything is written
   auto o = open_and_collect(cp);
   const auto slurm = slurm_states(cp);
   if (!slurm && !opt.dry_run) throw Error("dragdem sweep --slurm: squeue cannot be run here (is Slurm installed?)");
   std::set<std::string> active;
   if (slurm)
     for (const auto& [dir, s] : *slurm) active.insert(dir);
+  const auto taken = take_reusable(*o.db, cp, reusable, o.rows, [&](std::size_t i) {
+    const auto& dir = cp.cases[i].dir;
+    return o.rows.at(dir).status == "pending" && !active.count(dir);
+  });
+  if (!taken.taken.empty()) {
+    fmt::print("[sweep] {}: {} case{} taken from identical finished cases of {}\n", cp.name, taken.taken.size(),
+               taken.taken.size() == 1 ? "" : "s", fmt::join(taken.sources, ", "));
+    o.rows = read_rows(*o.db);
+  }
   const auto cases = cases_to_submit(cp, o.rows, active);
   if (o.merged.done || o.merged.failed)
     fmt::print("[sweep] {}: collected {} done and {} failed case{} from earlier tasks\n", cp.name, o.merged.done,

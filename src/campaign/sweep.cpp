@@ -28,6 +28,7 @@
 #include "campaign/database.hpp"
 #include "campaign/process.hpp"
 #include "campaign/records.hpp"
+#include "campaign/reuse.hpp"
 #include "campaign/slurm.hpp"
 #include "core/error.hpp"
 #include "fmt/format.h"
@@ -120,6 +121,7 @@ class Sweep {
   void open_database();
   void requeue_unsteady();
   void recover();
+  void take_reusable();
   void plan();
   void launch_case(std::size_t i);
   void launch_prepare(std::size_t b);
@@ -161,6 +163,7 @@ class Sweep {
   std::vector<int> bed_of_;          // bed index of each case (-1: none to prepare)
   std::vector<std::size_t> queue_;   // pending cases, most expensive first
   std::vector<Child> running_;
+  std::vector<std::optional<Reusable>> reusable_;  // of each case: a finished identical case elsewhere
   bool stopping_ = false;
   int stop_signal_ = 0;
   bool killed_ = false;
@@ -248,6 +251,7 @@ void Sweep::recover() {
     if (status_[i] == CaseStatus::Pending) {
       if (!resumable(i)) remove_quietly(partial);
       remove_quietly(failed);
+      remove_quietly(dir.string() + ".reuse");  // a copy from another campaign, cut short
       remove_quietly(dir);  // never recorded as done: not a result
     }
   }
@@ -275,6 +279,21 @@ void Sweep::recover() {
   if (adopted) say(fmt::format("[sweep] {}: {} case{} that finished as the last sweep stopped recorded", cp_.name,
                                adopted, adopted == 1 ? "" : "s"));
   if (retried) say(fmt::format("[sweep] {}: {} failed case{} will run again", cp_.name, retried, retried == 1 ? "" : "s"));
+}
+
+// Pending cases that another campaign (campaign.reuse) finished with the
+// same physics are recorded done from its files, not run; the checkpoint of
+// one interrupted here is worth nothing beside it.
+void Sweep::take_reusable() {
+  const auto t = campaign::take_reusable(*db_, cp_, reusable_, rows_,
+                                         [&](std::size_t i) { return status_[i] == CaseStatus::Pending; });
+  for (std::size_t i : t.taken) {
+    status_[i] = CaseStatus::Done;
+    remove_quietly(partial_dir(i));
+  }
+  if (!t.taken.empty())
+    say(fmt::format("[sweep] {}: {} case{} taken from identical finished cases of {}", cp_.name, t.taken.size(),
+                    t.taken.size() == 1 ? "" : "s", fmt::join(t.sources, ", ")));
 }
 
 void Sweep::plan() {
@@ -608,10 +627,12 @@ int Sweep::run() {
   jobs_ = opt_.jobs > 0 ? opt_.jobs : cp_.jobs > 0 ? cp_.jobs : std::max(1, cores / cp_.threads_per_case);
 
   rows_ = check_compatible(cp_);  // before anything is written
+  reusable_ = find_reusable(cp_);
   SignalGuard guard;
   open_database();
   requeue_unsteady();
   recover();
+  take_reusable();
   plan();
   t_start_ = mono_now();
   last_progress_ = t_start_;

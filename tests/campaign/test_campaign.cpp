@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "campaign/campaign.hpp"
+#include "campaign/reuse.hpp"
 #include "campaign/sweep.hpp"
 #include "core/error.hpp"
 #include "nlohmann/json.hpp"
@@ -525,6 +526,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"TooDeep", "depths = [4.0]", "depths = [40.0]",
                 {"case velocity S1 mu=0.1 v=1 h=40 r0", "would touch the wall"}},
         BadCase{"InvalidToml", "jobs = 1", "jobs = = 1", {"invalid TOML"}},
+        BadCase{"ReuseNotAnArray", "jobs = 1", "jobs = 1\nreuse = \"a.sqlite\"",
+                {"campaign.reuse = \"a.sqlite\": expected an array of paths"}},
+        BadCase{"ReuseEmptyPath", "jobs = 1", "jobs = 1\nreuse = [\"\"]",
+                {"campaign.reuse[0] = \"\": expected a non-empty string"}},
         BadCase{"KeyOutsideSections", "[campaign]", "jobs = 3\n[campaign]", {"key 'jobs' is outside any section"}}),
     [](const ::testing::TestParamInfo<BadCase>& i) { return std::string(i.param.name); });
 
@@ -630,6 +635,66 @@ TEST_F(Sweep, EachBedIsPreparedWhenTheBedsInHandHaveNoCaseLeft) {
       EXPECT_THAT(log, HasSubstr("[prepare] settled after t = ")) << e.path();
     }
   EXPECT_EQ(logs, 2);
+}
+
+// A campaign that shares cases with a finished one (campaign.reuse) takes
+// them, runs only the rest, and records where each came from. The run name
+// and the bed cache differ between the two, as they do between any two
+// campaigns; nothing else may.
+TEST_F(Sweep, IdenticalFinishedCasesOfAnotherCampaignAreTakenNotRun) {
+  ASSERT_EQ(sweep(smoke()).code, 0);
+  // As if the first campaign ran before bed.settle_window existed: its default is the same physics.
+  for (const auto& e : fs::recursive_directory_iterator(out() / "cases"))
+    if (e.path().filename() == "case.toml") {
+      const std::string t = slurp(e.path());
+      ASSERT_THAT(t, HasSubstr("settle_window = 0.0\n"));
+      spit(e.path(), std::regex_replace(t, std::regex("settle_window = 0\\.0\n"), ""));
+    }
+  std::string text = slurp(dir / "smoke.toml");
+  text = std::regex_replace(text, std::regex(R"(name = "smoke")"), "name = \"more\"");
+  text = std::regex_replace(text, std::regex(R"(\noutput = "out")"), "\noutput = \"out2\"\nreuse = [\"out/campaign.sqlite\"]");
+  text = std::regex_replace(text, std::regex(R"(velocities = \[1\.0, 2\.0\])"), "velocities = [1.0, 2.0, 3.0]");
+  const fs::path more = dir / "more.toml";
+  spit(more, text);
+
+  const auto est = sweep(more, "--estimate");
+  ASSERT_EQ(est.code, 0) << est;
+  EXPECT_THAT(est.output, HasSubstr("6 cases (2 left)")) << est;
+  const auto r = sweep(more);
+  ASSERT_EQ(r.code, 0) << r;
+  EXPECT_THAT(r.output, HasSubstr("more: 4 cases taken from identical finished cases of " + db().string())) << r;
+  const fs::path out2 = dir / "out2";
+  Db a(db()), b(out2 / "campaign.sqlite");
+  EXPECT_EQ(b.count("SELECT count(*) FROM cases WHERE status = 'done'"), 6);
+  EXPECT_EQ(b.count("SELECT count(*) FROM cases WHERE attempts = 0 AND velocity < 3"), 4) << "taken, not run";
+  EXPECT_EQ(b.count("SELECT count(*) FROM cases WHERE attempts = 1 AND velocity = 3"), 2) << "the new velocity ran";
+  EXPECT_EQ(b.count("SELECT count(*) FROM events WHERE event = 'reused' AND detail LIKE '%out/campaign.sqlite%'"), 4);
+  for (const auto& row : a.rows("SELECT dir, summary, F_D FROM cases")) {
+    EXPECT_EQ(b.text("SELECT summary FROM cases WHERE dir = '" + row.at("dir") + "'"), row.at("summary")) << row.at("dir");
+    EXPECT_EQ(slurp(out2 / row.at("dir") / "summary.json"), row.at("summary")) << row.at("dir");
+  }
+  EXPECT_EQ(b.count("SELECT count(*) FROM results WHERE F_D IS NOT NULL"), 6);
+
+  // A database that is not there is refused before anything is written.
+  spit(more, std::regex_replace(text, std::regex(R"(out/campaign\.sqlite)"), "nowhere/campaign.sqlite"));
+  fs::remove_all(out2);
+  const auto missing = sweep(more);
+  EXPECT_EQ(missing.code, 1) << missing;
+  EXPECT_THAT(missing.output, HasSubstr("campaign.reuse: '" + (dir / "nowhere" / "campaign.sqlite").string() +
+                                        "': no such campaign database"))
+      << missing;
+  EXPECT_FALSE(fs::exists(out2));
+}
+
+// A change to anything but the run's name and the bed cache is another case.
+TEST(Reuse, OnlyTheRunNameAndTheBedCacheAreNotPhysics) {
+  const std::string a = "# a comment\n[run]\nname = \"a\"\nseed = 1\n\n[bed]\ncache = \"/x\"\nwidth = 20.0\n";
+  const std::string b = "[run]\nname = \"b\"\nseed = 1\n[bed]\ncache = \"/y\"\nwidth = 20.0\n";
+  EXPECT_EQ(campaign::physics_of(a), campaign::physics_of(b));
+  EXPECT_NE(campaign::physics_of(a), campaign::physics_of(std::regex_replace(b, std::regex("seed = 1"), "seed = 2")));
+  EXPECT_NE(campaign::physics_of(a), campaign::physics_of(std::regex_replace(b, std::regex("width = 20.0"), "width = 21.0")));
+  // A key named like an ignored one in another section still counts.
+  EXPECT_NE(campaign::physics_of(a + "[intruder]\nname = \"x\"\n"), campaign::physics_of(a + "[intruder]\nname = \"y\"\n"));
 }
 
 // Polls the database until a case is running (its child started), or gives up.
