@@ -83,6 +83,22 @@ class BoxCompare(unittest.TestCase):
         # Per velocity: one pair, its ratio beyond 2 sigma of 1, over/v from both boxes.
         self.assertIn("| 2 | 1 | 1.200 | 1.200 .. 1.200 | 1 | +0.45 | +0.02 |", table)
 
+    def test_drift_rows_are_matched_by_case_name_and_box_width(self):
+        # Neither summary has bed_drift; two tables hold rows of the same case name,
+        # one per box. Each side takes its own width's row.
+        make_db(self.narrow, 100, 7000, [("S1", 2.0, 100.0, 3.0, None)])
+        make_db(self.wide, 200, 14000, [("S1", 2.0, 120.0, 4.0, None)])
+        wide_drift = os.path.join(self.dir.name, "wide_drift.csv")
+        with open(wide_drift, "w") as f:
+            f.write("case,shape,mu,v,W,h,travel,F_D,over_v,base_v,dx_L\n"
+                    "S1_mu0.1_v2_h30_r0,S1,0.1,2,200.0,30,40,120,0.03,0.0,\n"
+                    "S1_mu0.1_v2_h30_r0,S1,0.1,2,50.0,30,40,80,0.99,0.0,\n")
+        p = self.run_tool(self.narrow, self.wide, self.out, "--drift", self.drift, "--drift", wide_drift)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        r = self.rows()[0]
+        self.assertAlmostEqual(float(r["over_v_narrow"]), 0.45)
+        self.assertAlmostEqual(float(r["over_v_wide"]), 0.03)
+
     def test_without_a_drift_table_the_narrow_over_v_is_missing(self):
         make_db(self.narrow, 100, 7000, [("S1", 2.0, 100.0, 3.0, None)])
         make_db(self.wide, 200, 14000, [("S1", 2.0, 120.0, 4.0, 0.02)])
