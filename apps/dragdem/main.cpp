@@ -268,7 +268,7 @@ struct SweepCommand {
       const auto reusable = campaign::find_reusable(cp);
       for (std::size_t i = 0; i < cp.cases.size(); ++i)
         if (reusable[i]) done.push_back(cp.cases[i].dir);  // a sweep takes it, not runs it
-      campaign::print_estimate(os, cp, done, est_opt);
+      campaign::print_estimate(os, cp, done, est_opt, campaign::measured_pace(cp.database()));
       fmt::print("{}", os.str());
       return 0;
     }

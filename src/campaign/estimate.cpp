@@ -63,6 +63,16 @@ std::vector<std::string> done_case_dirs(const std::filesystem::path& db) {
   return dirs;
 }
 
+Pace measured_pace(const std::filesystem::path& db) {
+  Pace p;
+  if (!std::filesystem::exists(db)) return p;
+  Database d(db, false);
+  auto st = d.prepare("SELECT count(*), total(wall_seconds), total(cost) FROM cases WHERE status = 'done' AND "
+                      "wall_seconds > 0 AND cost > 0");
+  if (st.step()) p = Pace{static_cast<int>(st.integer(0)), st.real(1), st.real(2)};
+  return p;
+}
+
 CampaignCost estimate(const Campaign& cp, const std::vector<std::string>& done_dirs, const EstimateOptions& opt) {
   const std::set<std::string> done(done_dirs.begin(), done_dirs.end());
   CampaignCost t;
@@ -92,7 +102,7 @@ CampaignCost estimate(const Campaign& cp, const std::vector<std::string>& done_d
 }
 
 void print_estimate(std::ostream& out, const Campaign& cp, const std::vector<std::string>& done_dirs,
-                    const EstimateOptions& opt) {
+                    const EstimateOptions& opt, const Pace& pace) {
   const std::set<std::string> done(done_dirs.begin(), done_dirs.end());
   // Per series and velocity: the cases left and their grain-steps.
   std::map<std::tuple<std::string, double>, std::tuple<int, double, double, double>> rows;
@@ -129,6 +139,14 @@ void print_estimate(std::ostream& out, const Campaign& cp, const std::vector<std
       hours(t.longest_case_grain_steps, ns), cores, cp.jobs, cp.jobs == 1 ? "" : "s", cp.threads_per_case,
       cp.threads_per_case == 1 ? "" : "s",
       hours(t.grain_steps_max + t.bed_grain_steps, ns) / cores, hours(t.grain_steps_min + t.bed_grain_steps, ns) / cores);
+  if (pace.cases > 0 && pace.grain_steps > 0 && t.cases_left > 0) {
+    const double rate = pace.wall_seconds / pace.grain_steps;  // s per grain-step at the maximum travel
+    const int jobs = std::max(1, cp.jobs);
+    out << fmt::format("at the pace of the {} case{} done here ({:.1f} ns per grain-step of their maximum travel): "
+                       "{:.1f} h for the cases left on {} job{}, plus {:.1f} h of beds\n",
+                       pace.cases, pace.cases == 1 ? "" : "s", rate * 1e9, t.grain_steps_max * rate / 3600 / jobs,
+                       jobs, jobs == 1 ? "" : "s", hours(t.bed_grain_steps, ns) / cores);
+  }
 }
 
 }  // namespace dragdem::campaign

@@ -49,8 +49,19 @@ double bed_grain_steps(const Case& c, const EstimateOptions& opt);
 // there is no database yet).
 std::vector<std::string> done_case_dirs(const std::filesystem::path& db);
 
-// The per-series table and the totals, as `--estimate` prints them.
+// How fast the cases a database records as done ran here: their wall time
+// per grain-step of their maximum travel (the sweep's ETA rate). Runs that
+// stopped early at a target error are in it, so it forecasts what is left
+// better than the bounds do, once cases like the ones left have run.
+struct Pace {
+  int cases = 0;
+  double wall_seconds = 0, grain_steps = 0;
+};
+Pace measured_pace(const std::filesystem::path& db);
+
+// The per-series table and the totals, as `--estimate` prints them; with a
+// pace of some cases, also the hours left at that pace.
 void print_estimate(std::ostream& out, const Campaign& cp, const std::vector<std::string>& done_dirs,
-                    const EstimateOptions& opt);
+                    const EstimateOptions& opt, const Pace& pace = {});
 
 }  // namespace dragdem::campaign

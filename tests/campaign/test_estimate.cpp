@@ -69,6 +69,30 @@ TEST(Estimate, PrintsTheHoursAtTheGivenSpeed) {
   EXPECT_NE(os.str().find(fmt::format("({:.1f} core-h)", t.grain_steps_max / 3600)), std::string::npos) << os.str();
 }
 
+// Once cases have run, the hours left at their pace: their wall seconds per
+// grain-step of maximum travel, times what is left, over the jobs.
+TEST(Estimate, PrintsTheHoursLeftAtThePaceOfTheCasesDone) {
+  const auto cp = campaign::load_campaign(kExamples / "smoke.toml");
+  const std::vector<std::string> done{cp.cases.front().dir};
+  const auto t = campaign::estimate(cp, done, {});
+  const campaign::Pace pace{1, 90.0, 3e9};  // 30 ns per grain-step
+  std::ostringstream os;
+  campaign::print_estimate(os, cp, done, {}, pace);
+  EXPECT_NE(os.str().find(fmt::format("at the pace of the 1 case done here (30.0 ns per grain-step of their maximum "
+                                      "travel): {:.1f} h for the cases left on 2 jobs",
+                                      t.grain_steps_max * 30e-9 / 3600 / 2)),
+            std::string::npos)
+      << os.str();
+  // Without a pace, or with nothing left, no such line.
+  std::ostringstream none, all_done;
+  campaign::print_estimate(none, cp, done, {});
+  EXPECT_EQ(none.str().find("at the pace"), std::string::npos) << none.str();
+  std::vector<std::string> every;
+  for (const auto& c : cp.cases) every.push_back(c.dir);
+  campaign::print_estimate(all_done, cp, every, {}, pace);
+  EXPECT_EQ(all_done.str().find("at the pace"), std::string::npos) << all_done.str();
+}
+
 // The beds' settle time follows their predicted height. Against what the
 // campaigns measured (summary.json's bed_settle_time): the study's 7000-grain
 // beds (H = 67) settled at t = 25 to 77 and the paper's 63000-grain beds
