@@ -35,7 +35,7 @@ namespace {
 std::string resolved(const fs::path& case_toml) {
   try {
     return config::to_toml(config::load_config(case_toml));
-  } catch (const Error&) {
+  } catch (const std::exception&) {
     return {};
   }
 }
@@ -50,33 +50,6 @@ void check_source(const Campaign& cp, const fs::path& file) {
     throw Error(fmt::format("{}: campaign.reuse: '{}' is this campaign's own database", cp.file.string(),
                             file.string()));
 }
-
-}  // namespace
-
-std::vector<std::optional<Reusable>> find_reusable(const Campaign& cp) {
-  std::vector<std::optional<Reusable>> found(cp.cases.size());
-  if (cp.reuse.empty()) return found;
-  std::map<std::string, std::vector<std::size_t>> wanted;  // physics -> the cases that have it
-  for (std::size_t i = 0; i < cp.cases.size(); ++i) wanted[physics_of(cp.cases[i].config_toml)].push_back(i);
-  for (const auto& file : cp.reuse) {
-    check_source(cp, file);
-    Database db(file, false);
-    if (!db.has_table("cases")) continue;
-    auto st = db.prepare("SELECT dir, summary, started, finished FROM cases WHERE status = 'done' AND summary IS NOT "
-                         "NULL ORDER BY id");
-    while (st.step()) {
-      const fs::path dir = file.parent_path() / st.text(0);
-      if (!fs::is_regular_file(dir / "case.toml") || !fs::is_regular_file(dir / "summary.json")) continue;
-      const auto it = wanted.find(physics_of(resolved(dir / "case.toml")));
-      if (it == wanted.end()) continue;
-      for (std::size_t i : it->second)
-        if (!found[i]) found[i] = Reusable{file, dir, st.text(1), st.is_null(2) ? 0 : st.real(2), st.is_null(3) ? 0 : st.real(3)};
-    }
-  }
-  return found;
-}
-
-namespace {
 
 // The other case's directory copied to `dir` (through a temporary beside it);
 // false, with a warning, when it cannot be.
@@ -99,6 +72,30 @@ bool copy_case(const fs::path& from, const fs::path& dir) {
 }
 
 }  // namespace
+
+std::vector<std::optional<Reusable>> find_reusable(const Campaign& cp) {
+  std::vector<std::optional<Reusable>> found(cp.cases.size());
+  if (cp.reuse.empty()) return found;
+  std::map<std::string, std::vector<std::size_t>> wanted;  // physics -> the cases that have it
+  for (std::size_t i = 0; i < cp.cases.size(); ++i) wanted[physics_of(cp.cases[i].config_toml)].push_back(i);
+  for (const auto& file : cp.reuse) {
+    check_source(cp, file);
+    Database db(file, false);
+    if (!db.has_table("cases")) continue;
+    auto st = db.prepare("SELECT dir, summary, started, finished FROM cases WHERE status = 'done' AND summary IS NOT "
+                         "NULL ORDER BY id");
+    while (st.step()) {
+      const fs::path dir = file.parent_path() / st.text(0);
+      if (!fs::is_regular_file(dir / "case.toml") || !fs::is_regular_file(dir / "summary.json")) continue;
+      const auto it = wanted.find(physics_of(resolved(dir / "case.toml")));
+      if (it == wanted.end()) continue;
+      const Reusable r{file, dir, st.text(1), st.is_null(2) ? 0 : st.real(2), st.is_null(3) ? 0 : st.real(3)};
+      for (std::size_t i : it->second)
+        if (!found[i]) found[i] = r;
+    }
+  }
+  return found;
+}
 
 Taken take_reusable(Database& db, const Campaign& cp, const std::vector<std::optional<Reusable>>& found,
                     const std::map<std::string, Row>& rows, const std::function<bool(std::size_t)>& may_take) {
