@@ -139,7 +139,11 @@ int insert_cases(Database& db, const Campaign& cp, const std::map<std::string, R
   int added = 0;
   db.transaction([&] {
     create_schema(db);
-    auto meta = db.prepare("INSERT OR REPLACE INTO meta(key, value) VALUES(?, ?)");
+    // A value written only where it differs: a sweep of a finished campaign
+    // (tools/reproduce on a committed one) leaves the database file as it was.
+    auto meta = db.prepare(
+        "INSERT INTO meta(key, value) VALUES(?, ?) ON CONFLICT(key) DO UPDATE SET value = excluded.value "
+        "WHERE value IS NOT excluded.value");
     auto put = [&](const std::string& k, const std::string& v) {
       meta.reset();
       meta.bind(1, k).bind(2, v).run();

@@ -582,10 +582,13 @@ TEST_F(Sweep, SmokeRunsEveryCaseOnceAndAResumeRerunsNothing) {
   // Again: nothing to do, nothing rerun.
   Db before(db());
   const long events = before.count("SELECT count(*) FROM events");
+  const std::string bytes = slurp(db());
   const auto again = sweep(f);
   EXPECT_EQ(again.code, 0) << again;
   EXPECT_THAT(again.output, HasSubstr("4 done, 0 failed, 0 to run"));
   EXPECT_EQ(Db(db()).count("SELECT count(*) FROM events"), events);
+  // Not a byte changed: a committed finished campaign stays clean when its report is regenerated.
+  EXPECT_TRUE(slurp(db()) == bytes) << "the database file changed";
 
   // A changed case is refused, and the database is left alone.
   spit(f, std::regex_replace(slurp(f), std::regex(R"(intruder\.travel = \S+)"), "intruder.travel = 7"));
