@@ -285,8 +285,14 @@ void Sweep::recover() {
 // same physics are recorded done from its files, not run; the checkpoint of
 // one interrupted here is worth nothing beside it.
 void Sweep::take_reusable() {
-  const auto t = campaign::take_reusable(*db_, cp_, reusable_, rows_,
-                                         [&](std::size_t i) { return status_[i] == CaseStatus::Pending; });
+  // --rerun-unsteady asks for a new run of every case without a steady state:
+  // another campaign's unsteady copy of it is no answer.
+  const auto unsteady = [&](std::size_t i) {
+    return numbers_of(json::parse(reusable_[i]->summary, nullptr, false)).steady.value_or(1) == 0;
+  };
+  const auto t = campaign::take_reusable(*db_, cp_, reusable_, rows_, [&](std::size_t i) {
+    return status_[i] == CaseStatus::Pending && !(opt_.rerun_unsteady && unsteady(i));
+  });
   for (std::size_t i : t.taken) {
     status_[i] = CaseStatus::Done;
     remove_quietly(partial_dir(i));

@@ -689,6 +689,34 @@ TEST_F(Sweep, IdenticalFinishedCasesOfAnotherCampaignAreTakenNotRun) {
   EXPECT_FALSE(fs::exists(out2));
 }
 
+// --rerun-unsteady wants a new run of each case without a steady state; an
+// unsteady copy from another campaign is not taken for it.
+TEST_F(Sweep, RerunUnsteadyTakesNoUnsteadyCaseFromAnotherCampaign) {
+  ASSERT_EQ(sweep(smoke()).code, 0);
+  {  // S1 at v = 1 unsteady, the other three steady (the smoke's tiny runs may be either)
+    sqlite3* w = nullptr;
+    ASSERT_EQ(sqlite3_open(db().c_str(), &w), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(w,
+                           "UPDATE cases SET summary = json_set(summary, '$.steady_state.reached', "
+                           "json(CASE WHEN shape = 'S1' AND velocity = 1 THEN 'false' ELSE 'true' END))",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK)
+        << sqlite3_errmsg(w);
+    sqlite3_close(w);
+  }
+  std::string text = slurp(dir / "smoke.toml");
+  text = std::regex_replace(text, std::regex(R"(name = "smoke")"), "name = \"more\"");
+  text = std::regex_replace(text, std::regex(R"(\noutput = "out")"), "\noutput = \"out2\"\nreuse = [\"out/campaign.sqlite\"]");
+  const fs::path more = dir / "more.toml";
+  spit(more, text);
+  const auto r = sweep(more, "--rerun-unsteady");
+  ASSERT_EQ(r.code, 0) << r;
+  EXPECT_THAT(r.output, HasSubstr("3 cases taken")) << r;
+  Db b(dir / "out2" / "campaign.sqlite");
+  EXPECT_EQ(b.count("SELECT attempts FROM cases WHERE shape = 'S1' AND velocity = 1"), 1) << "it ran";
+  EXPECT_EQ(b.count("SELECT count(*) FROM cases WHERE attempts = 0"), 3);
+}
+
 // A change to anything but the run's name and the bed cache is another case.
 TEST(Reuse, OnlyTheRunNameAndTheBedCacheAreNotPhysics) {
   const std::string a = "# a comment\n[run]\nname = \"a\"\nseed = 1\n\n[bed]\ncache = \"/x\"\nwidth = 20.0\n";
