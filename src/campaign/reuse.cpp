@@ -7,6 +7,7 @@
 #include "config/config.hpp"
 #include "core/error.hpp"
 #include "fmt/format.h"
+#include "fmt/ranges.h"
 #include "nlohmann/json.hpp"
 
 namespace fs = std::filesystem;
@@ -118,6 +119,11 @@ Taken take_reusable(Database& db, const Campaign& cp, const std::vector<std::opt
     t.sources.insert(r->database.string());
   }
   return t;
+}
+
+std::string taken_message(const Campaign& cp, const Taken& t) {
+  return fmt::format("[sweep] {}: {} case{} taken from identical finished cases of {}", cp.name, t.taken.size(),
+                     t.taken.size() == 1 ? "" : "s", fmt::join(t.sources, ", "));
 }
 
 }  // namespace dragdem::campaign

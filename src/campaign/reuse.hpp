@@ -48,4 +48,7 @@ struct Taken {
 Taken take_reusable(Database& db, const Campaign& cp, const std::vector<std::optional<Reusable>>& found,
                     const std::map<std::string, Row>& rows, const std::function<bool(std::size_t)>& may_take);
 
+// "[sweep] NAME: 3 cases taken from identical finished cases of DB", for a local sweep and --slurm alike.
+std::string taken_message(const Campaign& cp, const Taken& t);
+
 }  // namespace dragdem::campaign

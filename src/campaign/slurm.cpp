@@ -12,7 +12,6 @@
 #include "campaign/slurm_task.hpp"
 #include "core/error.hpp"
 #include "fmt/format.h"
-#include "fmt/ranges.h"
 #include "io/atomic_file.hpp"
 
 namespace fs = std::filesystem;
@@ -286,8 +285,7 @@ int submit_slurm(const fs::path& campaign_file, const SlurmOptions& opt) {
     return o.rows.at(dir).status == "pending" && !active.count(dir);
   });
   if (!taken.taken.empty()) {
-    fmt::print("[sweep] {}: {} case{} taken from identical finished cases of {}\n", cp.name, taken.taken.size(),
-               taken.taken.size() == 1 ? "" : "s", fmt::join(taken.sources, ", "));
+    fmt::print("{}\n", taken_message(cp, taken));
     o.rows = read_rows(*o.db);
   }
   const auto cases = cases_to_submit(cp, o.rows, active);

@@ -297,9 +297,7 @@ void Sweep::take_reusable() {
     status_[i] = CaseStatus::Done;
     remove_quietly(partial_dir(i));
   }
-  if (!t.taken.empty())
-    say(fmt::format("[sweep] {}: {} case{} taken from identical finished cases of {}", cp_.name, t.taken.size(),
-                    t.taken.size() == 1 ? "" : "s", fmt::join(t.sources, ", ")));
+  if (!t.taken.empty()) say(taken_message(cp_, t));
 }
 
 void Sweep::plan() {
