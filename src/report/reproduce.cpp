@@ -349,6 +349,37 @@ std::vector<std::string> t1_mean_row(const Ctx& x, const paper::Table1Row& p, in
           n ? fmt::format("{} shapes", n) : "", "z against the mean of the paper's rows"};
 }
 
+// "1.05 (0.52 to 2.4, 21 fits)": the plain mean and range of some fits' values.
+std::string spread(const std::vector<double>& v) {
+  if (v.empty()) return "n/a";
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  double s = 0;
+  for (double x : v) s += x;
+  const double mean = s / static_cast<double>(v.size());
+  return fmt::format("{} ({} to {}, {} fits)", num(mean, 3), num(*lo, 3), num(*hi, 3), v.size());
+}
+
+// zeta1 leans on eps (the fit divides F_K by exp(eps v)); two more fits of the
+// same points say how much of a zeta1 difference is the contact decay's.
+std::string zeta1_parts_paragraph(const Ctx& x) {
+  std::vector<double> own, at_paper, paper;
+  for (const auto& f : x.a.fits) {
+    if (!f.z1_ok || f.depth != x.c.main_depth) continue;
+    own.push_back(f.z1_without_eps.mean);
+    if (const auto* p = paper1(f.shape, f.mu); p && f.z1_at_paper_eps.ok()) {
+      at_paper.push_back(f.z1_at_paper_eps.mean);
+      paper.push_back(p->zeta1);
+    }
+  }
+  if (own.empty()) return "";
+  return fmt::format(
+      "zeta1 leans on eps: the fit divides F_K by N/N0 = exp(eps v), so zeta1 is F_K's own power over regime II "
+      "minus eps times a positive constant, and a contact number that falls faster gives a larger zeta1 for the "
+      "same drag. F_K's own power (no exp(eps v) factor): {}. zeta1 with eps fixed at the paper's value of each "
+      "shape and mu: {}, against the paper's zeta1 {} (table1.csv: zeta1_without_eps, zeta1_at_paper_eps).\n\n",
+      spread(own), spread(at_paper), spread(paper));
+}
+
 std::string table1_section(const Ctx& x) {
   std::string md = "## Table 1: contact and kinetic-drag fits\n\n";
   md += "The paper's Table 1 (tex lines 140-182) beside our fits at the main depth. Its \"Mean\" rows repeat S7's "
@@ -362,6 +393,7 @@ std::string table1_section(const Ctx& x) {
     md += markdown_table({"Shape", "mu", "paper", "ours", "z", "paper R^2", "our R^2", "points", "note"}, rows) + "\n";
     md += fmt::format("{} of {} cells with an error lie within {} standard errors (ours) of the paper's value.\n\n",
                       t.within, t.compared, num(x.c.settings.sigma));
+    if (q == 1) md += zeta1_parts_paragraph(x);
   }
   return md;
 }

@@ -262,6 +262,18 @@ void note_dropped(std::string& note, int dropped) {
   if (dropped) note += fmt::format("{}{} point(s) with F_K <= 0 left out", note.empty() ? "" : "; ", dropped);
 }
 
+// The fit divides F_K by N/N0 = exp(eps v), so zeta1 = (F_K's own power) -
+// eps c, c > 0: a contact number that falls faster raises zeta1 although the
+// drag rises no faster. These two fits on the same points separate the two.
+void zeta1_parts(FitRow& r, const Kinetic& k) {
+  const auto own = analysis::fit_power_law(k.v, means(k.fk), errors_or_empty(k.fk));
+  r.z1_without_eps = {own.exponent, own.exponent_err};
+  if (const auto* p = paper1(r.shape, r.mu)) {
+    const auto at = analysis::fit_power_law_exp(k.v, means(k.fk), -p->minus_eps, errors_or_empty(k.fk));
+    r.z1_at_paper_eps = {at.exponent, at.exponent_err};
+  }
+}
+
 // Regime II, with eps fixed from the contact fit.
 void fit_zeta1(FitRow& r, const std::vector<const Point*>& pts, const Settings& s) {
   const Kinetic k = kinetic(r, pts, s.regime2);
@@ -271,6 +283,7 @@ void fit_zeta1(FitRow& r, const std::vector<const Point*>& pts, const Settings& 
     try {
       r.z1 = analysis::fit_power_law_exp(k.v, means(k.fk), r.eps.eps, errors_or_empty(k.fk), r.eps.eps_err);
       r.z1_ok = true;
+      zeta1_parts(r, k);
     } catch (const Error& e) {
       r.z1_note = fmt::format("{} point(s) in [{}, {}]: {}", k.v.size(), s.regime2[0], s.regime2[1], e.what());
     }
@@ -763,6 +776,12 @@ void depth_checks(const Campaign& c, const std::vector<DepthRow>& rows, std::vec
 }
 
 }  // namespace
+
+const PaperTable1* paper1(const std::string& shape, double mu) {
+  for (const auto& p : paper_table1())
+    if (shape == p.shape && std::fabs(mu - p.mu) < 1e-12) return &p;
+  return nullptr;
+}
 
 // ---------------------------------------------------------------- formatting
 

@@ -32,6 +32,10 @@ struct FitRow {
   bool z1_ok = false;
   std::string z1_note;
   analysis::PowerLawFit z1;
+  // How much of zeta1 is the contact decay: the power of F_K itself over
+  // regime II (no exp(eps v) factor), and zeta1 with eps fixed at the paper's
+  // Table 1 value of this shape and mu (NaN where the paper has none).
+  Value z1_without_eps, z1_at_paper_eps;
   // Regime III, F_K = beta v^zeta2 l_cs/S.
   bool z2_ok = false;
   std::string z2_note;
@@ -103,6 +107,8 @@ Analysis analyze_campaign(const Campaign& c);
 // The paper's printed values, for comparison (transcribed in paper_reference.cpp).
 using PaperTable1 = paper::Table1Row;
 inline const std::vector<PaperTable1>& paper_table1() { return paper::table1(); }
+// The paper's Table 1 row of (shape, mu); nullptr where it has none.
+const PaperTable1* paper1(const std::string& shape, double mu);
 using PaperTable2 = paper::Table2Row;
 inline const std::vector<PaperTable2>& paper_table2() { return paper::table2(); }
 

@@ -19,9 +19,11 @@
 #include <string>
 #include <vector>
 
+#include "analysis/fits.hpp"
 #include "body/shapes.hpp"
 #include "core/error.hpp"
 #include "report/campaign_data.hpp"
+#include "report/paper_reference.hpp"
 #include "report/report.hpp"
 #include "../support/temp_dir.hpp"
 #include "../support/text.hpp"
@@ -359,6 +361,36 @@ TEST_F(ReportTest, Table1RecoversEpsZeta1Zeta2AndYieldDrag) {
   EXPECT_EQ(std::stod(r->at("excluded")), 1);
   EXPECT_EQ(std::stod(r->at("zeta1_n")), 3);  // 2, 3, 8 (5 excluded)
   EXPECT_EQ(std::stod(find_row(t, "S1", 0.1)->at("zeta1_n")), 4);
+}
+
+// The synthetic F_K = alpha exp(eps v) v^zeta1 with eps < 0: without the
+// exp(eps v) factor the power law must come out below zeta1, and both extra
+// fits are those of regime II's points (v = 2, 3, 5, 8, the yield point out)
+// with the errors the report gives F_K.
+TEST_F(ReportTest, Table1SaysHowMuchOfZeta1IsTheContactDecay) {
+  const Csv t = read_csv(out() / "table1.csv");
+  const std::vector<double> v{2.0, 3.0, 5.0, 8.0};
+  for (const auto& s : kShapes)
+    for (double mu : kMus) {
+      if ((s == "S4" || s == "S3") && mu == 0.1) continue;  // an unsteady point, two replicas
+      SCOPED_TRACE(s + " mu=" + std::to_string(mu));
+      const auto* r = find_row(t, s, mu);
+      ASSERT_NE(r, nullptr);
+      std::vector<double> fk, err;
+      for (double x : v) {
+        fk.push_back(drag(s, mu, x) - fy_true(s, mu));
+        err.push_back(std::hypot(0.01 * drag(s, mu, x), 0.01 * fy_true(s, mu)));
+      }
+      const double own = std::stod(r->at("zeta1_without_eps"));
+      EXPECT_REL(own, analysis::fit_power_law(v, fk, err).exponent, 1e-9);
+      EXPECT_LT(own, std::stod(r->at("zeta1")) - 0.1);
+      double paper_eps = 0;
+      for (const auto& p : paper::table1())
+        if (s == p.shape && mu == p.mu) paper_eps = -p.minus_eps;
+      ASSERT_LT(paper_eps, 0.0);
+      EXPECT_REL(std::stod(r->at("zeta1_at_paper_eps")), analysis::fit_power_law_exp(v, fk, paper_eps, err).exponent,
+                 1e-9);
+    }
 }
 
 TEST_F(ReportTest, Table2GivesPhiAndOurLcsOverS) {

@@ -228,6 +228,13 @@ TEST_F(ReproduceTest, Table1HasThePapersValuesAndOurs) {
   ASSERT_GE(z2.size(), 4u);
   EXPECT_EQ(z2[2], "1.746 (l. 163)");
   EXPECT_NEAR(std::stod(z2[3]), kZeta2, 1e-6) << z2[3];
+  // zeta1 = F_K's own power - eps c: with eps = -0.1 the drag's own power lies below zeta1.
+  const std::string own = "F_K's own power (no exp(eps v) factor): ";
+  const auto at = md_.find(own, md_.find("### zeta1"));
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_LT(std::stod(md_.substr(at + own.size())), kZeta1 - 0.2);
+  EXPECT_NE(md_.find("fits)", at), std::string::npos);
+  EXPECT_NE(md_.find("7 fits). zeta1 with eps fixed at the paper's value", at), std::string::npos);
   // A friction this campaign lacks.
   const auto none = cells(row_after(md_, "### zeta1", "| S5 | 0.5 |"));
   ASSERT_GE(none.size(), 4u);
