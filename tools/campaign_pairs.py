@@ -6,6 +6,8 @@ configurations agree in every key but the ones the comparison is about (and
 where the bed lives, which is not what it is): a tool that compared them
 otherwise would report the effect of something else.
 """
+import csv
+import json
 import math
 import sqlite3
 
@@ -53,3 +55,33 @@ def z_score(m1, e1, m2, e2):
     """(m2 - m1) / sqrt(e1^2 + e2^2); nan when neither has an error."""
     s = math.hypot(e1 or 0.0, e2 or 0.0)
     return (m2 - m1) / s if s > 0 else float("nan")
+
+
+def over_v(summary_text):
+    """bed_drift.overburden_vx_over_v of a case's summary; nan where it has none."""
+    try:
+        drift = json.loads(summary_text or "{}").get("bed_drift") or {}
+    except json.JSONDecodeError:
+        return float("nan")
+    x = drift.get("overburden_vx_over_v")
+    return float(x) if x is not None else float("nan")
+
+
+def drift_table(paths):
+    """(case directory name, W) -> over_v, from tools/bed-drift --csv tables.
+
+    The name alone is not a case: a study's and a finite-size series' cases
+    share names (S1_mu0.1_v2_h30_r0) in boxes of different widths."""
+    table = {}
+    for path in paths:
+        try:
+            with open(path, newline="") as f:
+                reader = csv.DictReader(f)
+                missing = {"case", "W", "over_v"} - set(reader.fieldnames or [])
+                if missing:
+                    raise KeyError(", ".join(sorted(missing)))
+                for r in reader:
+                    table[(r["case"], float(r["W"]))] = float(r["over_v"])
+        except (OSError, KeyError, ValueError) as e:
+            raise PairError(f"--drift '{path}': not a tools/bed-drift table with columns case, W and over_v ({e})")
+    return table
