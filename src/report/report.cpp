@@ -406,7 +406,8 @@ std::string points_csv(const std::vector<Point>& pts) {
 std::string table1_csv(const Analysis& a) {
   Csv t({"shape", "mu", "depth", "points", "excluded", "v_min", "F_Y", "F_Y_err", "eps", "eps_err", "N0", "N0_err",
          "eps_r2", "eps_r2_linear", "eps_n", "zeta1", "zeta1_err", "zeta1_err_fit", "alpha", "alpha_err", "zeta1_r2",
-         "zeta1_r2_linear", "zeta1_n", "zeta1_without_eps", "zeta1_without_eps_err", "zeta1_at_paper_eps", "zeta2", "zeta2_err", "beta_prime", "beta_prime_err", "beta", "beta_err",
+         "zeta1_r2_linear", "zeta1_n", "zeta1_without_eps", "zeta1_without_eps_err", "zeta1_at_paper_eps",
+         "zeta1_at_paper_eps_err", "zeta2", "zeta2_err", "beta_prime", "beta_prime_err", "beta", "beta_err",
          "zeta2_r2", "zeta2_r2_linear", "zeta2_n", "paper_minus_eps", "paper_zeta1", "paper_r2_zeta1", "paper_zeta2",
          "paper_r2_zeta2", "note"});
   for (const auto& f : a.fits) {
@@ -422,6 +423,7 @@ std::string table1_csv(const Analysis& a) {
            opt(f.z1_ok, f.z1.exponent_err_fit), opt(f.z1_ok, f.z1.prefactor), opt(f.z1_ok, f.z1.prefactor_err),
            opt(f.z1_ok, f.z1.r2), opt(f.z1_ok, f.z1.r2_linear), std::to_string(f.z1_ok ? f.z1.n : 0),
            cnum(f.z1_without_eps.mean), cnum(f.z1_without_eps.err), cnum(f.z1_at_paper_eps.mean),
+           cnum(f.z1_at_paper_eps.err),
            opt(f.z2_ok, f.z2.exponent), opt(f.z2_ok, f.z2.exponent_err), opt(f.z2_ok, f.z2.prefactor),
            opt(f.z2_ok, f.z2.prefactor_err), cnum(f.beta.mean), cnum(f.beta.err), opt(f.z2_ok, f.z2.r2),
            opt(f.z2_ok, f.z2.r2_linear), std::to_string(f.z2_ok ? f.z2.n : 0), p ? cnum(p->minus_eps) : "nan",

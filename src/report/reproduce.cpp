@@ -363,12 +363,15 @@ std::string spread(const std::vector<double>& v) {
 // same points say how much of a zeta1 difference is the contact decay's.
 std::string zeta1_parts_paragraph(const Ctx& x) {
   std::vector<double> own, at_paper, paper;
+  int within = 0;
   for (const auto& f : x.a.fits) {
     if (!f.z1_ok || f.depth != x.c.main_depth) continue;
     own.push_back(f.z1_without_eps.mean);
     if (const auto* p = paper1(f.shape, f.mu); p && f.z1_at_paper_eps.ok()) {
       at_paper.push_back(f.z1_at_paper_eps.mean);
       paper.push_back(p->zeta1);
+      const Value& z = f.z1_at_paper_eps;
+      within += z.has_err() && std::fabs(z.mean - p->zeta1) <= x.c.settings.sigma * z.err;
     }
   }
   if (own.empty()) return "";
@@ -376,8 +379,9 @@ std::string zeta1_parts_paragraph(const Ctx& x) {
       "zeta1 leans on eps: the fit divides F_K by N/N0 = exp(eps v), so zeta1 is F_K's own power over regime II "
       "minus eps times a positive constant, and a contact number that falls faster gives a larger zeta1 for the "
       "same drag. F_K's own power (no exp(eps v) factor): {}. zeta1 with eps fixed at the paper's value of each "
-      "shape and mu: {}, against the paper's zeta1 {} (table1.csv: zeta1_without_eps, zeta1_at_paper_eps).\n\n",
-      spread(own), spread(at_paper), spread(paper));
+      "shape and mu: {}, against the paper's zeta1 {}; {} of {} within {} errors of the paper's value "
+      "(table1.csv: zeta1_without_eps, zeta1_at_paper_eps).\n\n",
+      spread(own), spread(at_paper), spread(paper), within, at_paper.size(), num(x.c.settings.sigma));
 }
 
 std::string table1_section(const Ctx& x) {

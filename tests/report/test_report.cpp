@@ -388,8 +388,9 @@ TEST_F(ReportTest, Table1SaysHowMuchOfZeta1IsTheContactDecay) {
       for (const auto& p : paper::table1())
         if (s == p.shape && mu == p.mu) paper_eps = -p.minus_eps;
       ASSERT_LT(paper_eps, 0.0);
-      EXPECT_REL(std::stod(r->at("zeta1_at_paper_eps")), analysis::fit_power_law_exp(v, fk, paper_eps, err).exponent,
-                 1e-9);
+      const auto at = analysis::fit_power_law_exp(v, fk, paper_eps, err);
+      EXPECT_REL(std::stod(r->at("zeta1_at_paper_eps")), at.exponent, 1e-9);
+      EXPECT_REL(std::stod(r->at("zeta1_at_paper_eps_err")), at.exponent_err, 1e-9);
     }
 }
 

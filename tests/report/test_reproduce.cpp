@@ -235,6 +235,7 @@ TEST_F(ReproduceTest, Table1HasThePapersValuesAndOurs) {
   EXPECT_LT(std::stod(md_.substr(at + own.size())), kZeta1 - 0.2);
   EXPECT_NE(md_.find("fits)", at), std::string::npos);
   EXPECT_NE(md_.find("7 fits). zeta1 with eps fixed at the paper's value", at), std::string::npos);
+  EXPECT_NE(md_.find(" of 7 within 2 errors of the paper's value", at), std::string::npos);
   // A friction this campaign lacks.
   const auto none = cells(row_after(md_, "### zeta1", "| S5 | 0.5 |"));
   ASSERT_GE(none.size(), 4u);
