@@ -100,6 +100,18 @@ class ContactDecay(unittest.TestCase):
         self.assertIn("| 0.5 -> 2 | 0.1 | 200 | 30 | 1 | -0.300 | -0.300 .. -0.300 | 0 | 1 |", table)
         self.assertIn("| 1 -> 5 | 0.1 | 100 | 60 | 1 | -0.150 |", table)
 
+    def test_a_case_taken_from_another_campaign_is_one_measurement(self):
+        copy = os.path.join(self.dir.name, "copy", "data", "campaign.sqlite")
+        make_db(copy, 100, [("velocity", "S1", 0.5, 30, 20.0, 0.2, 1, 0.01),
+                            ("velocity", "S1", 2.0, 30, 20.0 * math.exp(-0.3), 0.1, 1, 0.3)], name="copy")
+        p = self.run_tool(self.out, self.narrow, copy)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        rows = self.rows()
+        self.assertEqual(len(rows), 2)
+        merged = [k for k in rows if k[1] == "velocity"]
+        self.assertEqual(len(merged), 1)
+        self.assertEqual(set(merged[0][0].split(" + ")), {"narrow", "copy"})
+
     def test_a_missing_database_or_no_pair_is_an_error_that_writes_nothing(self):
         p = self.run_tool(self.out, os.path.join(self.dir.name, "nowhere.sqlite"))
         self.assertEqual(p.returncode, 1)
