@@ -283,11 +283,11 @@ void fit_zeta1(FitRow& r, const std::vector<const Point*>& pts, const Settings& 
     try {
       r.z1 = analysis::fit_power_law_exp(k.v, means(k.fk), r.eps.eps, errors_or_empty(k.fk), r.eps.eps_err);
       r.z1_ok = true;
-      zeta1_parts(r, k);
     } catch (const Error& e) {
       r.z1_note = fmt::format("{} point(s) in [{}, {}]: {}", k.v.size(), s.regime2[0], s.regime2[1], e.what());
     }
   }
+  if (r.z1_ok) zeta1_parts(r, k);  // the same points, so it cannot fail where the fit above did not
   note_dropped(r.z1_note, k.dropped);
 }
 
