@@ -80,8 +80,25 @@ class BoxCompare(unittest.TestCase):
         with open(os.path.join(self.out, "TABLE.md")) as f:
             table = f.read()
         self.assertIn("| velocity | S1 | 0.1 | 2 | 30 | 100 ± 3 | 120 ± 4 | 1.2 ± 0.054 |", table)
-        # Per velocity: one pair, its ratio beyond 2 sigma of 1, over/v from both boxes.
-        self.assertIn("| 2 | 1 | 1.200 | 1.200 .. 1.200 | 1 | +0.45 | +0.02 |", table)
+        # Per (series, v, h): one pair, steady in both, its ratio beyond 2 sigma of 1 and
+        # z(F_D) = 4 > 2; N and F_L equal in both boxes; over/v from both boxes.
+        self.assertIn("| velocity | 2 | 30 | 1 | 1 | 1.200 | 1.200 .. 1.200 | 1 | 1 | 0 | 0 | 0 | +0.45 | +0.02 |",
+                      table)
+
+    def test_the_summary_ratio_takes_only_pairs_steady_in_both(self):
+        # Two pairs at v = 8: S1 steady (ratio 1.2), S3 unsteady in the narrow box
+        # (ratio 2.0). The median and range are S1's alone; the z count has both.
+        make_db(self.narrow, 100, 7000, [("S1", 8.0, 100.0, 3.0, None), ("S3", 8.0, 50.0, 2.0, None)])
+        make_db(self.wide, 200, 14000, [("S1", 8.0, 120.0, 4.0, 0.05), ("S3", 8.0, 100.0, 3.0, 0.05)])
+        con = sqlite3.connect(self.narrow)
+        con.execute("UPDATE cases SET steady = 0 WHERE shape = 'S3'")
+        con.commit()
+        con.close()
+        p = self.run_tool(self.narrow, self.wide, self.out)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        with open(os.path.join(self.out, "TABLE.md")) as f:
+            table = f.read()
+        self.assertIn("| velocity | 8 | 30 | 2 | 1 | 1.200 | 1.200 .. 1.200 | 1 | 2 | 0 | 0 | 0 | – | +0.05 |", table)
 
     def test_drift_rows_are_matched_by_case_name_and_box_width(self):
         # Neither summary has bed_drift; two tables hold rows of the same case name,
