@@ -150,6 +150,11 @@ class FiniteSize(unittest.TestCase):
         p = self.run_tool(self.db, self.out, "--drift", bad)
         self.assertEqual(p.returncode, 1)
         self.assertIn("not a tools/bed-drift CSV", p.stderr)
+        with open(bad, "w") as f:
+            f.write("a,b\n")   # no rows, still the wrong columns
+        p = self.run_tool(self.db, self.out, "--drift", bad)
+        self.assertEqual(p.returncode, 1)
+        self.assertIn("not a tools/bed-drift CSV", p.stderr)
 
     def test_bad_input_is_refused(self):
         self.assertEqual(self.run_tool(self.db, self.out, "--study").returncode, 1)
