@@ -54,6 +54,7 @@ struct Case {
   std::string config_toml;  // config::to_toml(config): the case.toml handed to `dragdem run`
   std::string bed_key;      // run::bed_key(config)
   std::string bed_file;     // the cached bed this case uses; "" when it has no cache (bed.cache = "" or bed.file set)
+  std::string base_bed_file;  // bed.placement = "inserted": the shared bed it is carved from (cached), else ""
   double cost = 0;          // estimated grain-steps of the drag (for scheduling and the ETA)
 };
 

@@ -32,11 +32,10 @@ CaseCost case_cost(const Case& c) {
   return k;
 }
 
-double bed_steps(const Case& c, const EstimateOptions& opt) {
-  // The pour's dt is the contact time at the fall speed; the drag's at v = 1 is close enough.
-  const auto ts = config::choose_time_step(c.config, 2.0 + c.config.time.impact_margin);
-  return bed_settle_time(c, opt) / ts.dt;
-}
+// The pour's dt is the contact time at the fall speed; the drag's at v = 1 is close enough.
+double pour_dt(const Case& c) { return config::choose_time_step(c.config, 2.0 + c.config.time.impact_margin).dt; }
+
+double bed_steps(const Case& c, const EstimateOptions& opt) { return bed_settle_time(c, opt) / pour_dt(c); }
 
 double hours(double grain_steps, double ns) { return grain_steps * ns * 1e-9 / 3600; }
 
@@ -76,7 +75,8 @@ Pace measured_pace(const std::filesystem::path& db) {
 CampaignCost estimate(const Campaign& cp, const std::vector<std::string>& done_dirs, const EstimateOptions& opt) {
   const std::set<std::string> done(done_dirs.begin(), done_dirs.end());
   CampaignCost t;
-  std::set<std::string> beds;
+  std::set<std::string> beds, pours;  // the beds to prepare; the shared beds to pour
+  std::size_t poured = 0;              // beds poured around their intruders
   for (const auto& c : cp.cases) {
     ++t.cases;
     if (done.count(c.dir)) continue;
@@ -90,14 +90,21 @@ CampaignCost estimate(const Campaign& cp, const std::vector<std::string>& done_d
       t.longest_case_steps = k.steps_max;
     }
     // A bed already in the cache costs nothing.
-    if (!c.bed_file.empty() && !fs::exists(c.bed_file) && beds.insert(c.bed_key).second) {
-      t.bed_grain_steps += bed_grain_steps(c, opt);
-      const double ts = bed_settle_time(c, opt);
-      t.bed_settle_min = beds.size() == 1 ? ts : std::min(t.bed_settle_min, ts);
-      t.bed_settle_max = std::max(t.bed_settle_max, ts);
+    if (c.bed_file.empty() || fs::exists(c.bed_file) || !beds.insert(c.bed_key).second) continue;
+    const bool inserted = !c.base_bed_file.empty();
+    if (inserted) {
+      ++t.carvings;
+      t.bed_grain_steps += opt.carve_settle_time / pour_dt(c) * n;
     }
+    // An inserted bed's shared bed is poured once, for all the beds carved from it.
+    if (inserted && (fs::exists(c.base_bed_file) || !pours.insert(c.base_bed_file).second)) continue;
+    t.bed_grain_steps += bed_grain_steps(c, opt);
+    const double ts = bed_settle_time(c, opt);
+    t.bed_settle_min = pours.size() + poured == 1 ? ts : std::min(t.bed_settle_min, ts);
+    t.bed_settle_max = std::max(t.bed_settle_max, ts);
+    poured += !inserted;
   }
-  t.beds = beds.size();
+  t.beds = pours.size() + poured;
   return t;
 }
 
@@ -127,13 +134,15 @@ void print_estimate(std::ostream& out, const Campaign& cp, const std::vector<std
   const auto t = estimate(cp, done_dirs, opt);
   const int cores = std::max(1, (cp.jobs > 0 ? cp.jobs : 1) * cp.threads_per_case);
   out << fmt::format(
-      "{} cases ({} left), {} beds to pour (about {:.2f} core-h, settling for t = {}: {} x the predicted surface "
+      "{} cases ({} left), {} beds to pour{} (about {:.2f} core-h, settling for t = {}: {} x the predicted surface "
       "height, at least {})\n"
       "drag: {:.3g} grain-steps at the maximum travel ({:.1f} core-h), {:.3g} if every run stopped at min_travel "
       "({:.1f} core-h)\n"
       "longest case: {:.3g} steps, {:.1f} core-h\n"
       "on {} cores ({} job{} x {} thread{}): {:.1f} h at most, {:.1f} h at least, beds included\n",
-      t.cases, t.cases_left, t.beds, hours(t.bed_grain_steps, ns), settle_range(t),
+      t.cases, t.cases_left, t.beds,
+      t.carvings > 0 ? fmt::format(" and {} to carve from them (t = {} each)", t.carvings, opt.carve_settle_time) : "",
+      hours(t.bed_grain_steps, ns), settle_range(t),
       opt.settle_time_per_height, opt.settle_time_min, t.grain_steps_max,
       hours(t.grain_steps_max, ns), t.grain_steps_min, hours(t.grain_steps_min, ns), t.longest_case_steps,
       hours(t.longest_case_grain_steps, ns), cores, cp.jobs, cp.jobs == 1 ? "" : "s", cp.threads_per_case,

@@ -21,13 +21,18 @@ struct EstimateOptions {
   // the campaigns' mean t / H is 0.37 to 0.85 at H = 48 to 97 (mu = 0.1 settles
   // fastest), 0.72 at 140 and 0.61 at 198.
   double settle_time_per_height = 0.6;
+  // The settle after an intruder is inserted into a shared bed (bed.placement
+  // = "inserted"): the grains over the carved gap fall about a diameter.
+  double carve_settle_time = 10;
   // ... and at least this: a shallow bed's fall and first settling take about
   // as long whatever its height (the quick campaign's H = 24 beds: t = 16 to 59).
   double settle_time_min = 25;
 };
 
 struct CampaignCost {
-  std::size_t cases = 0, cases_left = 0, beds = 0;
+  // beds: those to pour (poured around their intruders, or shared beds);
+  // carvings: the inserted beds to carve from shared beds, each a short settle.
+  std::size_t cases = 0, cases_left = 0, beds = 0, carvings = 0;
   double grain_steps_max = 0, grain_steps_min = 0, bed_grain_steps = 0;
   double bed_settle_min = 0, bed_settle_max = 0;  // the beds' bed_settle_time, shortest and longest
   double longest_case_steps = 0, longest_case_grain_steps = 0;

@@ -22,22 +22,12 @@ using nlohmann::json;
 
 namespace dragdem::campaign {
 
-CampaignLock::CampaignLock(const fs::path& file) {
-  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-  if (fd_ < 0) throw Error(fmt::format("cannot open the lock file '{}': {}", file.string(), std::strerror(errno)));
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    ::close(fd_);
-    throw Error(fmt::format("another `dragdem sweep` is running this campaign (it holds {}); wait for it, or stop "
-                            "it and run the same command again",
-                            file.string()));
-  }
-  const std::string pid = fmt::format("{}\n", ::getpid());
-  if (::ftruncate(fd_, 0) == 0) {
-    [[maybe_unused]] auto w = ::write(fd_, pid.data(), pid.size());
-  }
-}
-
-CampaignLock::~CampaignLock() { ::close(fd_); }
+CampaignLock::CampaignLock(const fs::path& file)
+    : lock_(file, io::FileLock::Mode::Try, [&] {
+        return fmt::format("another `dragdem sweep` is running this campaign (it holds {}); wait for it, or stop "
+                           "it and run the same command again",
+                           file.string());
+      }) {}
 
 const char* to_string(CaseStatus s) {
   switch (s) {

@@ -14,6 +14,7 @@
 
 #include "campaign/campaign.hpp"
 #include "campaign/database.hpp"
+#include "io/file_lock.hpp"
 #include "nlohmann/json.hpp"
 
 namespace dragdem::campaign {
@@ -23,12 +24,9 @@ namespace dragdem::campaign {
 class CampaignLock {
  public:
   explicit CampaignLock(const std::filesystem::path& file);
-  ~CampaignLock();
-  CampaignLock(const CampaignLock&) = delete;
-  CampaignLock& operator=(const CampaignLock&) = delete;
 
  private:
-  int fd_ = -1;
+  io::FileLock lock_;
 };
 
 // A case's state; the database holds it as text (its CHECK names the four).

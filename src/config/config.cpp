@@ -207,6 +207,8 @@ const std::vector<Field>& fields() {
     v.push_back(number("bed", "settle_window", 0, kInf, false, [](Config& c) -> double& { return c.bed.settle_window; }));
     v.push_back(number("bed", "settle_max_time", 0, kInf, true, [](Config& c) -> double& { return c.bed.settle_max_time; }));
     v.push_back(boolean("bed", "allow_unsettled", [](Config& c) -> bool& { return c.bed.allow_unsettled; }));
+    v.push_back(choice<Placement>("bed", "placement", {{"poured", Placement::Poured}, {"inserted", Placement::Inserted}},
+                                  [](Config& c) -> Placement& { return c.bed.placement; }));
     v.push_back(string("bed", "file", {}, true, [](Config& c) -> std::string& { return c.bed.file; }));
     v.push_back(string("bed", "cache", {}, true, [](Config& c) -> std::string& { return c.bed.cache; }));
     // [intruder]

@@ -18,6 +18,12 @@ namespace dragdem::config {
 // Whether series.csv is compressed: Auto when it would exceed 200000 rows.
 enum class Gzip { Auto, Yes, No };
 
+// How the intruder gets into its bed: grains poured around it (the paper's
+// way, one bed per shape and depth), or placed into a bed poured once without
+// it, the grains it overlaps removed, then settled briefly around it held
+// still (one bed per friction and box shared by every shape and depth).
+enum class Placement { Poured, Inserted };
+
 struct RunSection {
   std::string name = "run";
   std::string output;  // run directory; default runs/<name>
@@ -43,6 +49,7 @@ struct BedSection {
   double settle_window = 0;        // settled only when every check over this much time passes (0: one check)
   double settle_max_time = 400;    // give up settling after this simulated time
   bool allow_unsettled = false;    // use a bed that reached settle_max_time unsettled (a warning, not an error)
+  Placement placement = Placement::Poured;
   std::string file;                // an existing bed checkpoint to reuse (skips pouring)
   std::string cache = "beds";      // where prepared beds are kept for reuse ("" = no cache)
 };

@@ -10,6 +10,7 @@
 #include "fmt/format.h"
 #include "fmt/ranges.h"
 #include "io/atomic_file.hpp"
+#include "io/file_lock.hpp"
 #include "nlohmann/json.hpp"
 #include "run/drag_run.hpp"
 #include "run/engine_setup.hpp"
@@ -57,7 +58,47 @@ body::ExactOutline exact_outline_of(const config::Config& c) {
   }
 }
 
+namespace {
+
+std::string hash_key(const std::string& text) {
+  std::uint64_t h = 0;
+  for (unsigned char ch : text) h = mix64(h ^ ch);
+  return fmt::format("{:016x}", h);
+}
+
+// The configuration a shared bed is poured with: no intruder's key may shape
+// it (the time step's intruder terms included), so every shape and depth
+// finds the same bed.
+config::Config base_config(const config::Config& c) {
+  config::Config b = c;
+  b.intruder = config::IntruderSection{};
+  b.bed.placement = config::Placement::Poured;
+  return b;
+}
+
+}  // namespace
+
+std::string base_bed_key(const config::Config& c) {
+  // Every key that changes a bed poured without an intruder, and nothing that does not.
+  const auto& b = c.bed;
+  const auto& m = c.material;
+  return hash_key(fmt::format(
+      "base v1|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", b.width, b.grains,
+      b.diameter_min, b.diameter_max, b.wall_diameter, b.packing_fraction, b.pour_spacing, b.settle_ke, b.settle_check,
+      b.settle_window, b.settle_max_time, m.contact.kn, m.contact.kt, m.contact.gamma_n, m.contact.gamma_t,
+      m.contact.mu, m.contact.limit_damping, m.density, integrate::to_string(m.inertia), c.run.seed, c.time.dt,
+      c.time.contact_steps, c.time.impact_margin, c.time.gravity, c.output.sample_interval, c.time.skin));
+}
+
 std::string bed_key(const config::Config& c) {
+  if (c.bed.placement == config::Placement::Inserted) {
+    // The shared bed's key and where and what was carved into it.
+    const auto s = shape_of(c);
+    return hash_key(fmt::format("inserted v1|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", base_bed_key(c), s.id, s.length_x,
+                                s.length_y, body::surface_name(c.intruder.surface), c.intruder.corner_radius,
+                                c.intruder.surface_diameter, c.intruder.depth, c.intruder.y.value_or(-1),
+                                c.intruder.x.value_or(-1)));
+  }
   // Every key that changes the poured bed, and nothing that does not.
   const auto& b = c.bed;
   const auto& m = c.material;
@@ -76,9 +117,7 @@ std::string bed_key(const config::Config& c) {
           ? text
           : fmt::format("{}|{}|{}", text, body::surface_name(c.intruder.surface), c.intruder.corner_radius);
   if (b.settle_window > 0) keyed += fmt::format("|window {}", b.settle_window);
-  std::uint64_t h = 0;
-  for (unsigned char ch : keyed) h = mix64(h ^ ch);
-  return fmt::format("{:016x}", h);
+  return hash_key(keyed);
 }
 
 scene::BedParams bed_params(const config::Config& c) {
@@ -129,13 +168,14 @@ struct Pour {
   double wall_before = 0;                    // seconds spent by the invocations before
 };
 
-Pour start_pour(const config::Config& c, const PrepareOptions& opt) {
+// `sc`, the scene to pour (with its intruder or without), laid out again
+// for a continued pour; `key` is the bed's key, `what` names it in the log.
+Pour start_pour(const config::Config& c, scene::Scene sc, const std::string& key, const std::string& what,
+                const PrepareOptions& opt) {
   Pour p;
-  const auto pl = placement(c);
-  p.scene = scene::pour(bed_params(c), pl);
-  auto& sc = p.scene;
+  p.scene = std::move(sc);
   // Grains land on the bed at about the free-fall speed from the top of the pour.
-  const double fall = std::max(0.0, top_of(sc.particles) - sc.expected_surface);
+  const double fall = std::max(0.0, top_of(p.scene.particles) - p.scene.expected_surface);
   const double impact = std::max(1.0, std::sqrt(2 * c.time.gravity * fall)) + c.time.impact_margin;
   const auto ts = choose_time_step(c, impact);
   if (c.bed.settle_max_time / ts.dt > kMaxSteps)
@@ -143,10 +183,10 @@ Pour start_pour(const config::Config& c, const PrepareOptions& opt) {
                             "preparation may take; check time.dt, material.density and material.kn",
                             c.source, c.bed.settle_max_time, ts.dt, ts.source, c.bed.settle_max_time / ts.dt, kMaxSteps));
   auto ep = engine_params(c, ts.dt, c.bed.width);
-  ep.y_ceiling = top_of(sc.particles) + 100;
+  ep.y_ceiling = top_of(p.scene.particles) + 100;
   if (!opt.pour_file.empty() && fs::exists(opt.pour_file)) {
     auto ck = io::read_checkpoint(opt.pour_file);
-    if (ck.meta.value("kind", "") != "pour" || ck.meta.value("bed_key", "") != bed_key(c) || ck.dt != ts.dt)
+    if (ck.meta.value("kind", "") != "pour" || ck.meta.value("bed_key", "") != key || ck.dt != ts.dt)
       throw Error(fmt::format("{}: not an interrupted pour of this bed (its kind, bed key or dt differ); remove it to "
                               "pour the bed from the start",
                               opt.pour_file.string()));
@@ -158,16 +198,16 @@ Pour start_pour(const config::Config& c, const PrepareOptions& opt) {
     p.engine = engine_from(std::move(ck), ep);
     return p;
   }
-  say(opt.quiet, fmt::format("[prepare] pouring {} grains into a {} d wide box around {} (expected surface y = {:.2f}); {}",
-                             c.bed.grains, c.bed.width, pl.shape.id, sc.expected_surface, ts.source));
-  p.engine = std::make_unique<engine::Engine>(std::move(sc.particles), ep);
+  say(opt.quiet, fmt::format("[prepare] pouring {} grains into a {} d wide box {} (expected surface y = {:.2f}); {}",
+                             c.bed.grains, c.bed.width, what, p.scene.expected_surface, ts.source));
+  p.engine = std::make_unique<engine::Engine>(std::move(p.scene.particles), ep);
   p.engine->setup();
   return p;
 }
 
-void save_pour(const config::Config& c, const fs::path& file, const engine::Engine& e, const scene::SettleResult& r,
+void save_pour(const std::string& key, const fs::path& file, const engine::Engine& e, const scene::SettleResult& r,
                double wall) {
-  json meta = {{"kind", "pour"}, {"bed_key", bed_key(c)}, {"last_height", r.state.last_height},
+  json meta = {{"kind", "pour"}, {"bed_key", key}, {"last_height", r.state.last_height},
                {"prepare_wall_seconds", wall}};
   if (r.state.quiet_since) meta["quiet_since"] = *r.state.quiet_since;
   io::write_checkpoint(file, checkpoint_of(e, meta));
@@ -189,20 +229,27 @@ fs::path pour_file_of(const fs::path& bed_file) {
   return p.replace_extension(".pour.ckpt");
 }
 
-io::Checkpoint prepare_bed(const config::Config& c, const PrepareOptions& opt) {
-  set_threads(c.run.threads);
-  install_stop_handlers();
-  auto pour = start_pour(c, opt);
-  engine::Engine& e = *pour.engine;
+namespace {
+
+struct Settled {
+  scene::SettleResult result;
+  double wall = 0;  // seconds, the invocations before included
+};
+
+// Settles a pour (or a carved bed) to the end, with progress lines and a
+// periodic pour checkpoint `opt.pour_file` (none when empty, as for a
+// carving, which takes minutes); stopped, it keeps the pour and throws Interrupted.
+Settled settle_to_end(const config::Config& c, engine::Engine& e, const std::string& key,
+                      const std::optional<scene::SettleState>& resume, double wall_before, const PrepareOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   auto seconds_since = [](auto t) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count(); };
   auto last_progress = t0, last_save = t0;
   scene::SettleHooks hooks;
-  hooks.resume = pour.resume;
+  hooks.resume = resume;
   hooks.stop = [&] { return stop_requested() || (opt.stop_at_step && e.step_count() == *opt.stop_at_step); };
   hooks.at_check = [&](const scene::SettleResult& r) {
     if (!opt.pour_file.empty() && c.output.checkpoint_every > 0 && seconds_since(last_save) > c.output.checkpoint_every) {
-      save_pour(c, opt.pour_file, e, r, pour.wall_before + seconds_since(t0));
+      save_pour(key, opt.pour_file, e, r, wall_before + seconds_since(t0));
       last_save = std::chrono::steady_clock::now();
     }
     if (opt.quiet || c.output.progress_every <= 0 || seconds_since(last_progress) < c.output.progress_every) return;
@@ -210,28 +257,162 @@ io::Checkpoint prepare_bed(const config::Config& c, const PrepareOptions& opt) {
     say(false, fmt::format("[prepare] settling: t = {:.1f}, kinetic energy per grain {:.3g} (target {:.3g})", r.time,
                            r.ke_per_grain, c.bed.settle_ke));
   };
-  const auto res = scene::settle(e, settle_params(c), hooks);
-  const double wall = pour.wall_before + seconds_since(t0);
-  if (res.outcome == scene::SettleOutcome::Stopped) {
-    if (opt.pour_file.empty()) throw Interrupted(fmt::format("the pour was stopped at t = {:.1f}", res.time));
-    save_pour(c, opt.pour_file, e, res, wall);
+  Settled out{scene::settle(e, settle_params(c), hooks), 0};
+  out.wall = wall_before + seconds_since(t0);
+  if (out.result.outcome == scene::SettleOutcome::Stopped) {
+    if (opt.pour_file.empty()) throw Interrupted(fmt::format("the settle was stopped at t = {:.1f}", out.result.time));
+    save_pour(key, opt.pour_file, e, out.result, out.wall);
     throw Interrupted(fmt::format("the pour was stopped at t = {:.1f} and kept as {}: preparing the same bed again "
                                   "continues it",
-                                  res.time, opt.pour_file.string()));
+                                  out.result.time, opt.pour_file.string()));
   }
+  return out;
+}
+
+json settled_meta(const config::Config& c, const engine::Engine& e, const Settled& s, const std::string& kind,
+                  const std::string& key) {
+  return {{"kind", kind}, {"bed_key", key}, {"settled", s.result.outcome == scene::SettleOutcome::Settled},
+          {"settle_time", s.result.time}, {"ke_per_grain", s.result.ke_per_grain},
+          {"grains", e.particles().count(Role::Grain)}, {"seed", c.run.seed}, {"mu", c.material.contact.mu},
+          {"prepare_wall_seconds", s.wall}};
+}
+
+void report_settled(const config::Config& c, const Settled& s, const json& meta, bool quiet) {
+  say(quiet, fmt::format("[prepare] {} after t = {:.1f} ({:.0f} s): kinetic energy per grain {:.3g}; free surface at "
+                         "y = {:.2f}, bulk packing {:.3f}{}",
+                         outcome_text(s.result.outcome), s.result.time, s.wall, s.result.ke_per_grain,
+                         meta["surface_height"].get<double>(), meta["bulk_packing"].get<double>(),
+                         meta.contains("depth") ? fmt::format(", intruder depth h = {:.2f} (asked {})",
+                                                              meta["depth"].get<double>(),
+                                                              c.intruder.y ? "absolute y" : fmt::format("{}", c.intruder.depth))
+                                                : std::string()));
+}
+
+io::Checkpoint prepare_poured_bed(const config::Config& c, const PrepareOptions& opt) {
+  const auto pl = placement(c);
+  auto pour = start_pour(c, scene::pour(bed_params(c), pl), bed_key(c), "around " + pl.shape.id, opt);
+  engine::Engine& e = *pour.engine;
+  const auto s = settle_to_end(c, e, bed_key(c), pour.resume, pour.wall_before, opt);
   const auto& sc = pour.scene;
-  const bool settled = res.outcome == scene::SettleOutcome::Settled;
-  json meta = {{"kind", "bed"}, {"intruder", scene::to_json(sc.intruder)}, {"bed_key", bed_key(c)},
-               {"settled", settled}, {"settle_time", res.time}, {"ke_per_grain", res.ke_per_grain},
-               {"grains", c.bed.grains}, {"seed", c.run.seed}, {"expected_surface", sc.expected_surface},
-               {"mu", c.material.contact.mu}, {"prepare_wall_seconds", wall}};
+  json meta = settled_meta(c, e, s, "bed", bed_key(c));
+  meta["intruder"] = scene::to_json(sc.intruder);
+  meta["grains"] = c.bed.grains;
+  meta["expected_surface"] = sc.expected_surface;
   meta.update(surface_meta(e.particles(), c.bed.width, sc.intruder));
-  say(opt.quiet, fmt::format("[prepare] {} after t = {:.1f} ({:.0f} s): kinetic energy per grain {:.3g}; free surface at "
-                             "y = {:.2f}, bulk packing {:.3f}, intruder depth h = {:.2f} (asked {})",
-                             outcome_text(res.outcome), res.time, wall, res.ke_per_grain,
-                             meta["surface_height"].get<double>(), meta["bulk_packing"].get<double>(),
-                             meta["depth"].get<double>(), c.intruder.y ? "absolute y" : fmt::format("{}", c.intruder.depth)));
+  report_settled(c, s, meta, opt.quiet);
   return checkpoint_of(e, meta);
+}
+
+io::Checkpoint prepare_base_bed(const config::Config& base, const PrepareOptions& opt) {
+  const std::string key = base_bed_key(base);
+  auto pour = start_pour(base, scene::pour_without_intruder(bed_params(base)), key,
+                         "with no intruder (a shared bed, bed.placement = \"inserted\")", opt);
+  engine::Engine& e = *pour.engine;
+  const auto s = settle_to_end(base, e, key, pour.resume, pour.wall_before, opt);
+  json meta = settled_meta(base, e, s, "base-bed", key);
+  meta["expected_surface"] = pour.scene.expected_surface;
+  const auto surf = scene::free_surface(e.particles(), base.bed.width);
+  meta["surface_height"] = surf.height;
+  meta["bulk_packing"] = surf.bulk_packing;
+  report_settled(base, s, meta, opt.quiet);
+  return checkpoint_of(e, meta);
+}
+
+// The shared bed of an inserted placement: from the cache, else poured (and
+// cached) under a lock, so that the beds carved at once from one shared bed
+// wait for one pour instead of each pouring it.
+io::Checkpoint obtain_base_bed(const config::Config& c, const PrepareOptions& opt) {
+  const auto base = base_config(c);
+  const bool quiet = opt.quiet;
+  PrepareOptions po;
+  po.quiet = quiet;
+  po.stop_at_step = opt.stop_at_step;
+  if (c.bed.cache.empty()) {
+    auto ck = prepare_base_bed(base, po);
+    require_settled(ck, base, fs::path(fmt::format("bed-base-{}.ckpt", base_bed_key(base))));
+    return ck;
+  }
+  const fs::path file = fs::path(c.bed.cache) / fmt::format("bed-base-{}.ckpt", base_bed_key(base));
+  io::require_writable_directory(file);
+  fs::path lock_file = file;
+  lock_file.replace_extension(".lock");
+  io::FileLock lock(lock_file, io::FileLock::Mode::Wait, {}, [&] {
+    say(quiet, fmt::format("[prepare] waiting for the shared bed {}: another process is pouring it", file.string()));
+  });
+  if (fs::exists(file)) {
+    say(quiet, fmt::format("[prepare] the shared bed {} (cached)", file.string()));
+    return io::read_checkpoint(file);
+  }
+  po.pour_file = pour_file_of(file);
+  auto ck = prepare_base_bed(base, po);
+  store_bed(ck, base, file);
+  return ck;
+}
+
+// The base's contact histories, for the grains that stayed, under their new ids.
+std::vector<neighbor::HistoryCarry::Saved> carried_contacts(const io::Checkpoint& base, const scene::Carved& carved) {
+  std::vector<std::uint32_t> new_of_old(base.particles.size(), scene::kNoId);
+  for (std::uint32_t k = 0; k < carved.old_id.size(); ++k)
+    if (carved.old_id[k] != scene::kNoId) new_of_old[carved.old_id[k]] = k;
+  std::vector<neighbor::HistoryCarry::Saved> out;
+  for (const auto& s : base.contacts) {
+    const auto a = new_of_old[static_cast<std::uint32_t>(s.key >> 32)];
+    const auto b = new_of_old[static_cast<std::uint32_t>(s.key & 0xffffffffu)];
+    if (a != scene::kNoId && b != scene::kNoId) out.push_back({neighbor::HistoryCarry::key(a, b), s.s});
+  }
+  return out;
+}
+
+// bed.placement = "inserted": the intruder placed into the shared bed at its
+// depth below the bed's measured surface, the grains it overlaps removed, and
+// the bed settled again around it held still.
+io::Checkpoint prepare_inserted_bed(const config::Config& c, const PrepareOptions& opt) {
+  // Refused before the shared bed is poured: the place is checked against
+  // the predicted surface first, then against the measured one.
+  (void)scene::pour(bed_params(c), placement(c));
+  const auto base = obtain_base_bed(c, opt);
+  if (base.meta.value("kind", "") != "base-bed")
+    throw Error(fmt::format("the shared bed for bed key {} is not a bed poured without an intruder", bed_key(c)));
+  const double surface = base.meta.at("surface_height").get<double>();
+  auto carved = scene::insert_intruder(base.particles, bed_params(c), placement(c), surface);
+  // Grains fall at most about a diameter into the gap the carving leaves.
+  const double impact = std::max(1.0, std::sqrt(2 * c.time.gravity * c.bed.diameter_max)) + c.time.impact_margin;
+  const auto ts = choose_time_step(c, impact);
+  auto ep = engine_params(c, ts.dt, c.bed.width);
+  ep.y_ceiling = top_of(carved.scene.particles) + 100;
+  auto contacts = carried_contacts(base, carved);
+  std::vector<double> x = carved.scene.particles.x, y = carved.scene.particles.y;
+  engine::Engine e(std::move(carved.scene.particles), ep);
+  e.resume(std::move(x), std::move(y), std::move(contacts));
+  e.setup();  // the forces of the carved bed, its histories kept
+  say(opt.quiet, fmt::format("[prepare] {} placed into the shared bed at depth {} ({} grains removed); settling it "
+                             "around the intruder held still; {}",
+                             carved.scene.intruder.shape.id, c.intruder.y ? "absolute y" : fmt::format("{}", c.intruder.depth),
+                             carved.removed, ts.source));
+  PrepareOptions po = opt;
+  po.pour_file.clear();  // minutes of settling: a stopped carving starts again from the shared bed
+  const auto s = settle_to_end(c, e, bed_key(c), std::nullopt, 0, po);
+  json meta = settled_meta(c, e, s, "bed", bed_key(c));
+  meta["intruder"] = scene::to_json(carved.scene.intruder);
+  meta["placement"] = "inserted";
+  meta["base_bed"] = {{"key", base.meta.value("bed_key", std::string())},
+                      {"settle_time", base.meta.value("settle_time", 0.0)},
+                      {"surface_height", surface},
+                      {"prepare_wall_seconds", base.meta.value("prepare_wall_seconds", 0.0)},
+                      {"grains_removed", carved.removed}};
+  meta["expected_surface"] = surface;
+  meta.update(surface_meta(e.particles(), c.bed.width, carved.scene.intruder));
+  report_settled(c, s, meta, opt.quiet);
+  return checkpoint_of(e, meta);
+}
+
+}  // namespace
+
+io::Checkpoint prepare_bed(const config::Config& c, const PrepareOptions& opt) {
+  set_threads(c.run.threads);
+  install_stop_handlers();
+  if (c.bed.placement == config::Placement::Inserted) return prepare_inserted_bed(c, opt);
+  return prepare_poured_bed(c, opt);
 }
 
 void require_settled(const io::Checkpoint& bed, const config::Config& c, const fs::path& bed_file) {

@@ -26,7 +26,12 @@ scene::BedParams bed_params(const config::Config& c);
 scene::Placement placement(const config::Config& c);
 
 // The key under which a bed is cached: a hash of every key that shapes the bed.
+// With bed.placement = "inserted", the shared bed's key and the placement.
 std::string bed_key(const config::Config& c);
+// The key of the shared bed (poured without an intruder, cached as
+// bed-base-<key>.ckpt) that bed.placement = "inserted" carves its beds from:
+// the bed's keys, none of the intruder's.
+std::string base_bed_key(const config::Config& c);
 
 struct PrepareOptions {
   bool quiet = false;

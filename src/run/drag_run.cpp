@@ -415,6 +415,9 @@ json summarize(Drag& d, StopReason outcome, const std::string& failure, double w
   summary["bed_settled"] = d.meta.value("settled", true);
   if (d.meta.contains("settle_time")) summary["bed_settle_time"] = d.meta["settle_time"];
   if (d.meta.contains("ke_per_grain")) summary["bed_ke_per_grain"] = d.meta["ke_per_grain"];
+  // How the intruder got into its bed (bed.placement): "inserted" beds say which shared bed they were carved from.
+  summary["bed_placement"] = d.meta.value("placement", std::string("poured"));
+  if (d.meta.contains("base_bed")) summary["bed_base"] = d.meta["base_bed"];
   summary["grains"] = d.grains;
   summary["particles"] = d.e->particles().size();
   summary["dt"] = ts.dt;

@@ -80,13 +80,13 @@ Intruder intruder_from_json(const nlohmann::json& j) {
   return in;
 }
 
-double predicted_surface(const BedParams& bed, const body::ShapeSpec& shape) {
+double predicted_surface(const BedParams& bed, const std::optional<body::ShapeSpec>& shape) {
   double grain_area = 0;
   for (int i = 0; i < bed.grains; ++i) {
     const double d = grain_diameter(bed, static_cast<std::uint64_t>(i));
     grain_area += std::numbers::pi * 0.25 * d * d;
   }
-  return bed.wall_diameter + (grain_area + body::area(shape)) / (bed.width * bed.packing_fraction);
+  return bed.wall_diameter + (grain_area + (shape ? body::area(*shape) : 0.0)) / (bed.width * bed.packing_fraction);
 }
 
 namespace {
@@ -125,6 +125,8 @@ void add_intruder_disk(Scene& sc, const BedParams& bed, Vec2 offset, double radi
   in.offsets.push_back(offset);
 }
 
+}  // namespace
+
 // The intruder: its surface disks, or for an exact outline its anchor, a
 // kinematic disk at the centre that carries the motion, the checkpoint and
 // the force sums, too small to touch a grain (they stay outside the outline).
@@ -149,9 +151,11 @@ void place_intruder(Scene& sc, const BedParams& bed, const Placement& place) {
   for (const auto& c : disks.centres) add_intruder_disk(sc, bed, c, 0.5 * disks.diameter);
 }
 
+namespace {
+
 // The pour lattice: columns across the box, rows rising from the wall, each
-// site jittered; sites too near the intruder are skipped.
-void pour_grains(Scene& sc, const BedParams& bed, const Placement& place) {
+// site jittered; sites too near the intruder (when there is one) are skipped.
+void pour_grains(Scene& sc, const BedParams& bed, const Placement* place) {
   const Intruder& in = sc.intruder;
   const double dmax = bed.diameter_max;
   const auto ncol = static_cast<long>(std::floor(bed.width / (1.05 * dmax)));
@@ -169,9 +173,11 @@ void pour_grains(Scene& sc, const BedParams& bed, const Placement& place) {
     const double y = bed.wall_diameter + 0.5 * dmax + jy + 0.05 + static_cast<double>(row) * sy +
                      jy * (2 * uniform01(bed.seed, Stream::PourJitterY, site) - 1);
     // Keep grains clear of the intruder, across the periodic boundary too.
-    double dx = x - in.centre.x;
-    dx -= bed.width * std::round(dx / bed.width);
-    if (body::signed_distance(place.shape, {dx, y - in.centre.y}) < 0.5 * dmax + 0.05) continue;
+    if (place) {
+      double dx = x - in.centre.x;
+      dx -= bed.width * std::round(dx / bed.width);
+      if (body::signed_distance(place->shape, {dx, y - in.centre.y}) < 0.5 * dmax + 0.05) continue;
+    }
     ParticleInit p;
     p.x = std::clamp(x, 0.0, std::nextafter(bed.width, 0.0));
     p.y = y;
@@ -185,15 +191,32 @@ void pour_grains(Scene& sc, const BedParams& bed, const Placement& place) {
 
 }  // namespace
 
-Scene pour(const BedParams& bed, const Placement& place) {
+namespace {
+
+void check_diameters(const BedParams& bed) {
   if (bed.diameter_min > bed.diameter_max || bed.diameter_min <= 0)
     throw Error(fmt::format("bed diameters [{}, {}]: expected 0 < diameter_min <= diameter_max", bed.diameter_min,
                             bed.diameter_max));
+}
+
+}  // namespace
+
+Scene pour(const BedParams& bed, const Placement& place) {
+  check_diameters(bed);
   Scene sc;
   add_wall(sc.particles, bed);
   sc.expected_surface = predicted_surface(bed, place.shape);
   place_intruder(sc, bed, place);
-  pour_grains(sc, bed, place);
+  pour_grains(sc, bed, &place);
+  return sc;
+}
+
+Scene pour_without_intruder(const BedParams& bed) {
+  check_diameters(bed);
+  Scene sc;
+  add_wall(sc.particles, bed);
+  sc.expected_surface = predicted_surface(bed, std::nullopt);
+  pour_grains(sc, bed, nullptr);
   return sc;
 }
 

@@ -62,13 +62,34 @@ struct Scene {
 };
 
 // The free surface the pour expects: the wall plus the grains' and the
-// intruder's area spread over the width at bed.packing_fraction.
-double predicted_surface(const BedParams& bed, const body::ShapeSpec& shape);
+// intruder's area (none without a shape) spread over the width at bed.packing_fraction.
+double predicted_surface(const BedParams& bed, const std::optional<body::ShapeSpec>& shape);
 
 // The bottom wall plus the intruder at its place, plus the grains at random
 // non-overlapping positions of a jittered lattice above the wall that skips
 // the intruder, at rest, ready to fall.
 Scene pour(const BedParams& bed, const Placement& place);
+// The same pour with no intruder: the shared bed that intruders are inserted into.
+Scene pour_without_intruder(const BedParams& bed);
+
+// Adds the intruder's disks at its place (x, else W/4; y, else
+// sc.expected_surface - depth), after refusing a place that touches the wall,
+// lies above sc.expected_surface or does not fit the box (Error naming the key).
+void place_intruder(Scene& sc, const BedParams& bed, const Placement& place);
+
+// An intruder placed into a settled bed without one (`bed` as poured by
+// pour_without_intruder, its surface measured at `surface`): every grain that
+// overlaps the body's nominal outline is removed, the rest keep their state.
+// Returns the scene (wall, intruder, kept grains, with new dense ids) and, for
+// each new id, the id the disk had in `bed` (kNoId for the intruder's disks),
+// so that contact histories can follow the grains.
+inline constexpr std::uint32_t kNoId = 0xffffffffu;
+struct Carved {
+  Scene scene;
+  std::vector<std::uint32_t> old_id;
+  std::size_t removed = 0;
+};
+Carved insert_intruder(const Particles& bed, const BedParams& params, const Placement& place, double surface);
 
 // The height of the free surface: the highest y where the packing fraction
 // (averaged over the width, in slabs of `bin`) is still half its bulk value,
