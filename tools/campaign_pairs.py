@@ -9,10 +9,13 @@ otherwise would report the effect of something else.
 import csv
 import json
 import math
+import os
 import sqlite3
 
 # Where a bed is kept, not what it is: two campaigns may share a cache or not.
 LOCATION_KEYS = ("bed.cache", "bed.file")
+# Sectors of the contact angle about the body's centre (degrees; the intruder moves along +x).
+SECTORS = ("front", "top", "back", "bottom")
 
 
 class PairError(Exception):
@@ -85,3 +88,24 @@ def drift_table(paths):
         except (OSError, KeyError, ValueError) as e:
             raise PairError(f"--drift '{path}': not a tools/bed-drift table with columns case, W and over_v ({e})")
     return table
+
+
+def sector_of(theta):
+    """front, top, back or bottom: the 90-degree sector of a contact angle (radians)."""
+    t = math.degrees(theta)
+    if abs(t) < 45:
+        return "front"
+    if abs(t) > 135:
+        return "back"
+    return "top" if t > 0 else "bottom"
+
+
+def drag_by_sector(profile):
+    """F_D summed over each sector's bins of a case's profile_theta.csv; None when it is missing."""
+    if not os.path.isfile(profile):
+        return None
+    sums = dict.fromkeys(SECTORS, 0.0)
+    with open(profile) as f:
+        for r in csv.DictReader(f):
+            sums[sector_of(float(r["theta"]))] += float(r["drag"])
+    return sums

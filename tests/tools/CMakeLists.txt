@@ -5,6 +5,7 @@ add_test(NAME Tools.FiniteSize COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOU
 add_test(NAME Tools.SeriesTrend COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_series_trend.py)
 add_test(NAME Tools.SurfaceCompare COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_surface_compare.py)
 add_test(NAME Tools.BoxCompare COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_box_compare.py)
+add_test(NAME Tools.PlacementCompare COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_placement_compare.py)
 add_test(NAME Tools.ContactDecay COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_contact_decay.py)
 # bed-drift reads checkpoints with the dragdem module: the build's, as Python.Module uses it.
 add_test(NAME Tools.BedDrift COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_bed_drift.py)
