@@ -26,7 +26,7 @@ namespace {
 
 const std::vector<std::string> kSections = {"campaign", "base", "grid", "analysis"};
 const std::vector<std::string> kCampaignKeys = {"name", "output", "jobs", "threads_per_case", "replicas",
-                                                "retry_failed", "reuse"};
+                                                "retry_failed", "reuse", "order"};
 const std::vector<std::string> kGridKeys = {"name", "series", "shapes", "mu", "velocities", "depths", "base"};
 const std::vector<std::string> kAnalysisKeys = {"regime1", "regime2", "regime3", "nsat"};
 const std::vector<std::string> kShapes = {"S1", "S2", "S3", "S4", "S5", "S6", "S7"};
@@ -327,6 +327,12 @@ void read_campaign_section(const toml::table& root, const std::string& src, Camp
       cp.retry_failed = *v->value<bool>();
     }
     if (auto* v = t.get("reuse")) cp.reuse = read_paths(*v, w("reuse"), cp.dir);
+    if (auto* v = t.get("order")) {
+      const auto o = v->is_string() ? *v->value<std::string>() : std::string();
+      if (o == "cost") cp.order = CaseOrder::Cost;
+      else if (o == "grids") cp.order = CaseOrder::Grids;
+      else bad(w("order"), *v, "\"cost\" (the most expensive case first) or \"grids\" (grid by grid, in the file's order)");
+    }
   }
   if (!safe_name(cp.name))
     throw Error(fmt::format("{}: the campaign has no usable name (the file name '{}' is not one): set campaign.name",
@@ -532,6 +538,7 @@ void expand_cases(Campaign& cp, const toml::table& base, const std::vector<toml:
             for (int r = 0; r < cp.replicas; ++r) {
               Case c;
               c.series = g.series;
+              c.grid = static_cast<int>(gi);
               c.shape = shape;
               c.mu = mu;
               c.velocity = v;

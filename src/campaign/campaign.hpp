@@ -47,6 +47,7 @@ struct Case {
   std::string series, shape;
   double mu = 0, velocity = 0, depth = 0;
   int replica = 0;
+  int grid = 0;             // index of its [[grid]] in the file
   std::string dir;          // relative to the campaign output, e.g. cases/velocity/S1_mu0.1_v2_h5_r0
   std::string spec;         // the explicitly given keys, one "section.key = value" a line, sorted:
                             // what must not change between a sweep and its resume
@@ -57,6 +58,13 @@ struct Case {
   std::string base_bed_file;  // bed.placement = "inserted": the shared bed it is carved from (cached), else ""
   double cost = 0;          // estimated grain-steps of the drag (for scheduling and the ETA)
 };
+
+// The order a sweep starts its cases in: the most expensive first (the
+// ETA's best case), or grid by grid as the file lists them, the most
+// expensive first within a grid, so that a campaign stopped anywhere has
+// finished its first grids (a campaign whose grids are in order of
+// importance).
+enum class CaseOrder { Cost, Grids };
 
 struct Campaign {
   std::filesystem::path file;    // the campaign file as given
@@ -70,6 +78,7 @@ struct Campaign {
   int threads_per_case = 1;
   int replicas = 1;
   bool retry_failed = true;      // on a new start, failed cases are run again
+  CaseOrder order = CaseOrder::Cost;
   std::vector<std::filesystem::path> reuse;  // absolute: databases whose identical finished cases are taken
   std::vector<Grid> grids;
   Analysis analysis;

@@ -137,6 +137,9 @@ class Sweep {
   bool reap();
   void handle_signals();
   void launch_ready(std::size_t& next);
+  // Whether bed b is carved from a shared bed that another preparation is
+  // pouring now: started, it would only wait for that pour's lock, a job slot idle.
+  bool waits_for_shared_pour(std::size_t b) const;
   int finish();
   int count(CaseStatus s) const { return static_cast<int>(std::count(status_.begin(), status_.end(), s)); }
   std::string where(std::size_t i) const { return case_label(cp_.cases[i]); }
@@ -312,8 +315,11 @@ void Sweep::plan() {
     if (fresh) beds_.push_back(Bed{c.bed_file, i, fs::exists(c.bed_file) ? BedState::Ready : BedState::Missing});
     bed_of_[i] = static_cast<int>(it->second);
   }
-  std::stable_sort(queue_.begin(), queue_.end(),
-                   [&](std::size_t a, std::size_t b) { return cp_.cases[a].cost > cp_.cases[b].cost; });
+  std::stable_sort(queue_.begin(), queue_.end(), [&](std::size_t a, std::size_t b) {
+    const auto &ca = cp_.cases[a], &cb = cp_.cases[b];
+    if (cp_.order == CaseOrder::Grids && ca.grid != cb.grid) return ca.grid < cb.grid;
+    return ca.cost > cb.cost;
+  });
   // The rate of earlier sweeps' cases, for the ETA.
   auto st = db_->prepare("SELECT wall_seconds, cost FROM cases WHERE status = 'done' AND wall_seconds > 0 AND cost > 0");
   while (st.step()) {
@@ -571,7 +577,15 @@ void Sweep::handle_signals() {
   }
 }
 
-// Down the queue (the most expensive case first): the first pending case
+bool Sweep::waits_for_shared_pour(std::size_t b) const {
+  const std::string& base = cp_.cases[beds_[b].first_case].base_bed_file;
+  if (base.empty() || fs::exists(base)) return false;
+  return std::any_of(beds_.begin(), beds_.end(), [&](const Bed& o) {
+    return o.state == BedState::Preparing && cp_.cases[o.first_case].base_bed_file == base;
+  });
+}
+
+// Down the queue (the most expensive case first, or grid by grid: campaign.order): the first pending case
 // whose bed is ready runs. Only when no pending case has a ready bed is the
 // bed of the first case waiting for one prepared, so the beds in hand are
 // used up before another is poured. Beds are not kept in the repository and
@@ -589,7 +603,8 @@ void Sweep::launch_ready(std::size_t& next) {
       const int b = bed_of_[i];
       const BedState bed = b < 0 ? BedState::Ready : beds_[static_cast<std::size_t>(b)].state;
       if (bed == BedState::Ready) ready = i;
-      else if (bed == BedState::Missing && !to_pour) to_pour = static_cast<std::size_t>(b);
+      else if (bed == BedState::Missing && !to_pour && !waits_for_shared_pour(static_cast<std::size_t>(b)))
+        to_pour = static_cast<std::size_t>(b);
     }
     if (ready) launch_case(*ready);
     else if (to_pour) launch_prepare(*to_pour);

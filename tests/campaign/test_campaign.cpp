@@ -640,6 +640,46 @@ TEST_F(Sweep, EachBedIsPreparedWhenTheBedsInHandHaveNoCaseLeft) {
   EXPECT_EQ(logs, 2);
 }
 
+// bed.placement = "inserted" in a sweep on two jobs: the two shapes' beds are
+// carved from one shared bed, poured once (the second carving waits for it
+// instead of pouring it too, and no job slot waits on a lock), and every case
+// records the placement. With campaign.order = "grids" the cases run grid by
+// grid in the file's order, the cheap grid first here.
+TEST_F(Sweep, InsertedBedsShareOnePourAndGridsRunInTheirOrder) {
+  const auto f = smoke("intruder.travel = 6", "intruder.travel = 6\nbed.placement = \"inserted\"");
+  spit(f, std::regex_replace(slurp(f), std::regex("replicas = 1"), "replicas = 1\norder = \"grids\""));
+  spit(f, std::regex_replace(slurp(f), std::regex(R"(velocities = \[1\.0, 2\.0\])"), "velocities = [2.0]"));
+  // A second grid of the expensive velocity, after the cheap one.
+  spit(f, std::regex_replace(slurp(f), std::regex(R"(\[analysis\])"),
+                             "[[grid]]\nname = \"slow\"\nshapes = [\"S1\", \"S3\"]\nmu = [0.1]\nvelocities = [1.0]\n"
+                             "depths = [4.0]\n\n[analysis]"));
+  const auto r = sweep(f, "-j 2");
+  ASSERT_EQ(r.code, 0) << r;
+  expect_complete(out(), 4);
+  std::size_t shared = 0, carved = 0, pours = 0;
+  for (const auto& e : fs::directory_iterator(out() / "beds")) {
+    const auto n = e.path().filename().string();
+    if (e.path().extension() == ".ckpt") (n.rfind("bed-base-", 0) == 0 ? shared : carved)++;
+    if (e.path().extension() == ".log") {
+      const auto log = slurp(e.path());
+      pours += log.find("with no intruder") != std::string::npos;
+      EXPECT_THAT(log, HasSubstr("placed into the shared bed")) << e.path();
+      EXPECT_THAT(log, Not(HasSubstr("waiting for the shared bed"))) << e.path();
+    }
+  }
+  EXPECT_EQ(shared, 1u);
+  EXPECT_EQ(carved, 2u);
+  EXPECT_EQ(pours, 1u) << "the shared bed was poured more than once";
+  for (const auto& e : fs::recursive_directory_iterator(out() / "cases"))
+    if (e.path().filename() == "summary.json")
+      EXPECT_EQ(nlohmann::json::parse(slurp(e.path())).at("bed_placement"), "inserted") << e.path();
+  // Grid order: both v = 2 cases start before either v = 1 case (by cost alone, v = 1 would go first).
+  Db d(db());
+  EXPECT_LE(d.real("SELECT max(started) FROM cases WHERE velocity = 2"),
+            d.real("SELECT min(started) FROM cases WHERE velocity = 1"))
+      << r;
+}
+
 // A campaign that shares cases with a finished one (campaign.reuse) takes
 // them, runs only the rest, and records where each came from. The run name
 // and the bed cache differ between the two, as they do between any two
