@@ -597,14 +597,19 @@ void Sweep::launch_ready(std::size_t& next) {
   while (!stopping_ && static_cast<int>(running_.size()) < jobs_) {
     while (next < queue_.size() && status_[queue_[next]] != CaseStatus::Pending) ++next;
     std::optional<std::size_t> ready, to_pour;
+    int pour_grid = 0;  // the grid of the case whose bed is to_pour
     for (std::size_t q = next; q < queue_.size() && !ready; ++q) {
       const std::size_t i = queue_[q];
       if (status_[i] != CaseStatus::Pending) continue;
+      // In grid order a later grid's ready case does not hold back an earlier grid's bed.
+      if (to_pour && cp_.order == CaseOrder::Grids && cp_.cases[i].grid > pour_grid) break;
       const int b = bed_of_[i];
       const BedState bed = b < 0 ? BedState::Ready : beds_[static_cast<std::size_t>(b)].state;
       if (bed == BedState::Ready) ready = i;
-      else if (bed == BedState::Missing && !to_pour && !waits_for_shared_pour(static_cast<std::size_t>(b)))
+      else if (bed == BedState::Missing && !to_pour && !waits_for_shared_pour(static_cast<std::size_t>(b))) {
         to_pour = static_cast<std::size_t>(b);
+        pour_grid = cp_.cases[i].grid;
+      }
     }
     if (ready) launch_case(*ready);
     else if (to_pour) launch_prepare(*to_pour);
