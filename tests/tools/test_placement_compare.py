@@ -130,6 +130,20 @@ class PlacementCompare(unittest.TestCase):
         u = rows[("S3", 2.0)]
         self.assertAlmostEqual(float(u["F_D_half_over_tol"]), 2 * math.hypot(180.0, 180.0) / 108.0, places=3)
 
+    def test_pairs_are_pooled_by_inverse_variance(self):
+        # +2 % at 1 % errors and -1 % at 2 % errors (relative, each side): weights 4 : 1, pooled +1.4 %,
+        # its error sqrt(2) x 1 % / sqrt(5 / 4); each pair alone is unresolved at 3 %, the pool is not.
+        self.compare([inserted(F_D=3672.0, err=0.01), inserted("S3", F_D=3564.0, err=0.02)],
+                     [poured(err=0.01), poured("S3", err=0.02)])
+        with open(os.path.join(self.out, "TABLE.md")) as f:
+            table = f.read()
+        rel = [(0.02, 0.01 * math.hypot(1.0, 1.02)), (-0.01, 0.02 * math.hypot(1.0, 0.99))]
+        w = [1 / e ** 2 for _, e in rel]
+        mean = sum(wi * m for wi, (m, _) in zip(w, rel)) / sum(w)
+        err = sum(w) ** -0.5
+        self.assertIn(f"| F_D | {100 * mean:+.2f} % ± {100 * err:.2f} % |", table)
+        self.assertIn(f"{100 * (abs(mean) + 2 * err):.2f} % |", table)
+
     def test_margin_decides(self):
         # A 2 % difference with 0.5 % errors: its interval (2 +- 1.4 %) reaches 3.4 %, outside
         # a 3 % margin (and excluding 0: different) but inside a 5 % one.
