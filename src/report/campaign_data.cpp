@@ -147,6 +147,21 @@ void fill_from_summary(Row& r, const std::string& summary_text, const fs::path& 
 
 using VKey = std::tuple<std::string, double, double, double>;  // shape, mu, a, b
 
+// The contact pairs of one run: the steady-state mean contacts per angular
+// bin of profile_theta.csv summed over the bins; NaN when the file is missing.
+Value pair_count(const fs::path& dir, const Value& N) {
+  const fs::path f = dir / "profile_theta.csv";
+  if (!fs::exists(f)) return {};
+  try {
+    double sum = 0;
+    const io::Table t = io::read_table(f);  // held: column() refers into it
+    for (double x : t.column("contacts")) sum += x;
+    return {sum, N.has_err() && N.mean > 0 ? N.err * sum / N.mean : kNaN};
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
 Point make_point(const std::vector<const Row*>& rows, const fs::path& base) {
   Point p;
   p.shape = rows.front()->shape;
@@ -160,7 +175,7 @@ Point make_point(const std::vector<const Row*>& rows, const fs::path& base) {
   p.steady = !use.empty();
   if (use.empty()) use = rows;
   p.replicas = static_cast<int>(use.size());
-  std::vector<Value> d, l, n;
+  std::vector<Value> d, l, n, pairs;
   double hsum = 0;
   int hn = 0;
   for (const Row* r : use) {
@@ -172,8 +187,10 @@ Point make_point(const std::vector<const Row*>& rows, const fs::path& base) {
       ++hn;
     }
     p.dirs.push_back(base / r->dir);
+    pairs.push_back(pair_count(base / r->dir, r->N));
   }
   p.F_D = combine_replicas(d);
+  if (std::all_of(pairs.begin(), pairs.end(), [](const Value& v) { return v.ok(); })) p.N_pairs = combine_replicas(pairs);
   p.F_L = combine_replicas(l);
   p.N = combine_replicas(n);
   p.h = hn == static_cast<int>(use.size()) ? hsum / hn : p.depth;
@@ -202,11 +219,11 @@ Settings parse_settings(const std::string& text, std::vector<std::string>& warni
       {"regime1", &s.regime1},   {"regime2", &s.regime2},       {"regime3", &s.regime3},
       {"nsat", &s.nsat},         {"lift_low", &s.lift_low},     {"lift_mid", &s.lift_mid},
       {"lift_high", &s.lift_high}, {"s2_lift_peak", &s.s2_lift_peak}, {"lift_flat_mu0", &s.lift_flat_mu0},
-      {"fr_constant_end", &s.fr_constant_end}};
+      {"constant_end", &s.constant_end}};
   const std::vector<std::pair<std::string, double*>> numbers{
       {"drag_high_above", &s.drag_high_above}, {"drag_low_below", &s.drag_low_below},
       {"approx_tol", &s.approx_tol},           {"depth_approx_tol", &s.depth_approx_tol},
-      {"depth_spread_max", &s.depth_spread_max}, {"linear_r2_min", &s.linear_r2_min},
+      {"depth_spread_max", &s.depth_spread_max},
       {"const_drag_tol", &s.const_drag_tol},   {"sigma", &s.sigma}};
   std::set<std::string> known{"eps", "profile_mu", "profile_velocities"};
   for (auto& [k, r] : ranges) {

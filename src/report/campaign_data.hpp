@@ -35,18 +35,21 @@ struct Settings {
   Range regime3{10.0, 20.0};  // zeta2 fit
   Range nsat{10.0, 20.0};    // N_inf = mean N over this range
   Range eps{0.1, 8.0};       // N = N0 exp(eps v) fit; default [regime1 lo, regime2 hi]
+  // The lift regimes and ranges below are printed as open intervals (l. 203,
+  // 220) and tested so (claims::kit::in_open); the others are closed.
   Range lift_low{0.1, 4.0}, lift_mid{6.0, 14.0}, lift_high{14.0, 20.0};
-  Range s2_lift_peak{10.0, 14.0};   // "S2 lift maximum near v = 12"
+  Range s2_lift_peak{10.0, 14.0};   // where to look for "the maximum ... at v = 12" (the sampled v nearest 12)
   Range lift_flat_mu0{0.1, 2.0};    // "F_L independent of v for 0.1 < v < 2 at mu = 0"
-  Range fr_constant_end{1.12, 1.23};  // where the constant-drag regime should end (Froude estimates)
+  // Where the constant-drag regime ends: from l. 96's earliest estimate
+  // (v ~ 1.12) to the end of l. 184's regime I ("1 < v < 4, the drag is constant").
+  Range constant_end{1.12, 4.0};
   double drag_high_above = 10.0;   // "drag at v > 10"
   double drag_low_below = 1.23;    // "drag at v < 1.23"
   double approx_tol = 0.07;        // relative tolerance of "≈" for drag across shapes
   double depth_approx_tol = 0.05;  // the same in the depth series ("within five percent")
   double depth_spread_max = 0.25;  // "highest vs lowest drag differ by no more than 25 %"
-  double linear_r2_min = 0.95;     // "F_D increases linearly with h": R^2 at least this
-  double const_drag_tol = 0.10;    // |F_D - F_Y| <= tol F_Y (or within sigma) counts as constant
-  double sigma = 2.0;              // significance threshold in standard errors
+  double const_drag_tol = 0.07;    // F_D ≈ F_Y within this counts as constant: "nearly identical", l. 94
+  double sigma = 2.0;              // significance threshold in standard errors (a convention, not the paper's)
   double profile_mu = kNaN;        // Fig. 9 friction (NaN: 0.1 if present, else the lowest)
   std::vector<double> profile_velocities;  // Fig. 9 velocities (empty: nearest to 1, 4, 8, 12, 18)
   std::vector<std::string> given;   // keys read from the database
@@ -61,7 +64,12 @@ struct Point {
   std::string shape;
   double mu = 0, velocity = 0, depth = 0;  // nominal (database) values
   double h = 0;         // mean achieved depth (depth_achieved), else the nominal depth
-  Value F_D, F_L, N;
+  Value F_D, F_L, N;    // N: distinct grains touching the intruder (the runs' series and summary)
+  // The contacts as grain-surface contact pairs (a grain touching two
+  // surface disks counts twice, as LAMMPS's compute contact/atom on the
+  // intruder's atoms would): the sum of profile_theta.csv's contacts column
+  // over the steady state, its error N's relative error; NaN without profiles.
+  Value N_pairs;
   int replicas = 0;     // replicas combined into the values
   int unsteady = 0;     // replicas with steady = 0 (not combined when a steady one exists)
   bool steady = true;   // false: no replica reached a steady state; values are of the

@@ -53,9 +53,11 @@ const std::vector<Bound>& bounds() {
       {"regime1", "regime I (constant drag)", 1, 4, "\"observed in the range 1<v/sqrt(dg)<4, the drag is constant\"", 184},
       {"regime2", "regime II (F_K = alpha exp(eps v) v^zeta1)", 8, 12, "\"the second occurs in the range 8<v/sqrt(dg)<12\"", 184},
       {"regime3", "regime III (F_K = beta v^zeta2 l_cs/S)", 10, 12, "\"the third for 10<v/sqrt(dg)<12\"", 184},
-      // Line 96: Froude-number estimates of where the constant-drag regime ends (S3).
-      {"fr_constant_end", "end of the constant-drag regime (S3, Froude estimates)", 1.12, 1.23,
-       "\"persist until v/sqrt(dg) ~ 1.12\" (Hilton), \"~ 1.23\" (Kumar)", 96},
+      // Lines 96 and 184: where the constant-drag regime ends, from the earliest
+      // Froude estimate (S3, l. 96) to the end of regime I (l. 184).
+      {"constant_end", "end of the constant-drag regime (l. 96's Froude estimates for S3 to l. 184's regime I)", 1.12,
+       4, "\"persist until v/sqrt(dg) ~ 1.12\" (Hilton), \"~ 1.23\" (Kumar); regime I \"1<v/sqrt(dg)<4\" (l. 184)",
+       96},
       // Line 98: the two drag orderings.
       {"drag_high_above", "drag ordering at high velocity", 10, 10, "\"higher velocities (v>10 sqrt(dg))\"", 98},
       {"drag_low_below", "drag ordering at low velocity", 1.23, 1.23, "\"velocities lower than 1.23\"", 98},
@@ -73,102 +75,6 @@ const std::vector<Bound>& bounds() {
        "\"identical F_D within five percent of each other\"", 225},
       {"depth_spread_max", "depth series: highest vs lowest drag", 0.25, 0.25, "\"not more than 25%\"", 225}};
   return b;
-}
-
-const std::vector<Claim>& claims() {
-  static const std::vector<Claim> c{
-      {"drag_high",
-       "\"F_D,S1 ~ F_D,S2 ~ F_D,S6 > F_D,S5 > F_D,S3 ~ F_D,S7 > F_D,S4 ... consistently for all velocities higher "
-       "than 10 sqrt(dg), and for all mu\"",
-       "steady points at v > 10 for several shapes", 98},
-      {"drag_low", "\"At velocities lower than 1.23 ... F_D,S2 > F_D,S1 > F_D,S6 ~ F_D,S5 ~ F_D,S3 ~ F_D,S7 ~ F_D,S4\"",
-       "steady points at v < 1.23 for several shapes", 98},
-      {"yield_drag",
-       "\"F_Y is highest for S2 followed by S1 for all mu. The other shapes have nearly identical yield drag (within "
-       "seven percent of each other)\"",
-       "a steady lowest velocity for several shapes", 94},
-      {"constant_drag",
-       "\"without friction, the drag increases gradually with v ... in the presence of friction ... a constant drag "
-       "regime at low velocities\"; it ends near v ~ 1.12-1.23 and \"occurs for almost the same velocity range for "
-       "all the shapes\"",
-       "several velocities below and above v ~ 1.2", 96},
-      {"lift_mid_order",
-       "mu = 0: \"a maximum in F_L ... in the intermediate velocity regime ... ordered as follows: F_L,S2 > F_L,S1 > "
-       "F_L,S4 > F_L,S7 > F_L,S3 > F_D,S5 > F_L,S6\" (F_D,S5 printed for F_L,S5)",
-       "mu = 0 and steady points in 6 < v < 14", 203},
-      {"lift_s2_max",
-       "\"For both frictional and frictionless systems, the maximum F_L is observed for S2 (rectangle) in the "
-       "intermediate velocity regime\"",
-       "steady points in 6 < v < 14", 220},
-      {"lift_mid_group",
-       "\"For systems with friction coefficients mu=0.1 and 0.5, the lift force on S1, S2 and S4 is higher than on "
-       "the other shapes in the intermediate velocity regime\"",
-       "mu > 0 and steady points in 6 < v < 14", 216},
-      {"lift_s7_s6", "\"The S7 has higher F_L than the S6 for all the friction coefficients\"",
-       "S6 and S7 at common velocities", 218},
-      {"lift_s6_negative",
-       "\"a negative F_L is observed for an equilateral triangle with its edge pointing opposite to its direction of "
-       "motion (S6) in the low velocity regime\"",
-       "S6 at 0.1 <= v <= 4", 209},
-      {"lift_s2_peak",
-       "\"In both frictional and frictionless systems the maximum lift force for this shape [S2] is observed at "
-       "v/sqrt(dg)=12 followed by a sharp decrease\"",
-       "S2 at velocities around and above 12", 203},
-      {"lift_flat_mu0",
-       "\"independence of F_L on the intruder's velocity in the range 0.1<v/sqrt(dg)<2 for mu=0.0 for all the "
-       "shapes\"",
-       "mu = 0 and at least 3 velocities in 0.1 <= v <= 2", 220},
-      {"depth_drag_order",
-       "\"The F_D for the various h/d at v/sqrt(dg)=1 and mu=0.1 can be ordered as: F_D,S2 > F_D,S1 > F_D,S4 ~ "
-       "F_D,S7 ~ F_D,S3 ~ F_D,S5 ~ F_D,S6. The same trend is also observed for v/sqrt(dg)=5\"; the others \"within "
-       "five percent\"",
-       "a depth series with several shapes", 225},
-      {"depth_spread",
-       "\"the difference between the highest (S2) and lowest (S7) drag forces calculated for one random depth is not "
-       "more than 25%\"",
-       "a depth series with several shapes", 225},
-      {"depth_linear", "\"F_D increases linearly with an increase in h/d for all the intruders considered here\"",
-       "a depth series with at least 3 depths per shape", 225},
-      {"depth_lift_extremes",
-       "\"S6 and S7 ... have the lowest and highest lift forces, respectively for almost at all the depths "
-       "considered\"",
-       "S6 and S7 in the depth series", 227},
-      {"depth_lift_s6",
-       "\"The lift force acting on S6 moving at v/sqrt(dg)=1 shows little variation with depth, while at "
-       "v/sqrt(dg)=5 it decreases with the intruder depth\"",
-       "S6 in a depth series at v = 1 or 5", 227},
-      {"table1_eps", "\"we observe that epsilon ~ -0.1\" (for every shape and mu, Table 1)",
-       "contact fits (N = N0 exp(eps v))", 139},
-      {"table1_zeta1", "\"In regime II, it can be seen that zeta1 ~ 1 for all shapes\"",
-       "regime II fits", 194},
-      {"table1_zeta2", "\"As for the regime III, zeta2 ~ 2 is consistent with a v^2 dependence of kinetic drag\"",
-       "regime III fits (steady points at v >= 10)", 194}};
-  return c;
-}
-
-// Lines 94-98 (drag and yield drag), 203-220 (lift), 225 (depth). The lift
-// ordering at mu = 0 is the paper's with its misprint (F_D,S5) read as F_L.
-const std::vector<Ordering>& orderings() {
-  static const std::vector<Ordering> o{{"drag_high", "S1 ~ S2 ~ S6 > S5 > S3 ~ S7 > S4", 98},
-                                       {"drag_low", "S2 > S1 > S6 ~ S5 ~ S3 ~ S7 ~ S4", 98},
-                                       {"yield_drag", "S2 > S1 > S3 ~ S4 ~ S5 ~ S6 ~ S7", 94},
-                                       {"lift_mid_order", "S2 > S1 > S4 > S7 > S3 > S5 > S6", 203},
-                                       {"lift_mid_group", "{S1,S2,S4} > {S3,S5,S6,S7}", 216},
-                                       {"lift_s2_max", "{S2} > {S1,S3,S4,S5,S6,S7}", 220},
-                                       {"depth_drag_order", "S2 > S1 > S4 ~ S7 ~ S3 ~ S5 ~ S6", 225}};
-  return o;
-}
-
-std::string ordering(const std::string& id) {
-  for (const auto& o : orderings())
-    if (id == o.id) return o.chain;
-  throw Error("internal: no paper ordering '" + id + "'");
-}
-
-std::string printed(const std::string& chain) {
-  std::string out;
-  for (char ch : chain) out += ch == '~' ? std::string("≈") : std::string(1, ch);
-  return out;
 }
 
 const std::vector<Figure>& figures() {

@@ -43,31 +43,8 @@ struct Bound {
 };
 const std::vector<Bound>& bounds();
 
-// A qualitative statement of section 3. `id` is the ordering check of
-// `dragdem analyze` that tests it (tables.cpp), or a Table 1 claim
-// ("table1_eps", "table1_zeta1", "table1_zeta2") that reproduce evaluates.
-struct Claim {
-  const char* id;
-  const char* wording;  // the paper's statement, short, in its own words
-  const char* needs;    // what a campaign must contain to test it
-  int line;
-};
-const std::vector<Claim>& claims();
-
-// A shape ordering of section 3 in the chain notation the ordering checks
-// read: "a ~ b > c" (a and b about equal, both above c), "{a,b} > {c,d}"
-// (every member of one group above every member of the next, members not
-// compared). `id` is the ordering check (and the Claim) that tests it.
-struct Ordering {
-  const char* id;
-  const char* chain;
-  int line;
-};
-const std::vector<Ordering>& orderings();
-// The chain of `id`; throws for an id without one.
-std::string ordering(const std::string& id);
-// The chain as a statement prints it: "~" written "≈".
-std::string printed(const std::string& chain);
+// The paper's qualitative statements (the claims) are transcribed with their
+// tests, one unit per claim, in src/report/claims/ (claims()).
 
 // A figure of the paper and the figures of `dragdem plot` that stand for it
 // (report::figure_specs() names; empty: not drawn by `dragdem plot`).

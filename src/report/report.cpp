@@ -14,6 +14,7 @@
 #include "io/atomic_file.hpp"
 #include "report/analysis_files.hpp"
 #include "report/campaign_data.hpp"
+#include "report/claims/verdict.hpp"
 #include "report/tables.hpp"
 
 #ifndef DRAGDEM_TOOLS_DIR
@@ -97,13 +98,17 @@ std::string mu_s(double mu) { return num(mu, 3); }
 std::string range_s(const Range& r) { return fmt::format("[{}, {}]", num(r[0]), num(r[1])); }
 
 std::string relation_text(const Relation& r) {
-  if (r.op == RelationOp::test) return r.label + (r.text.empty() ? "" : ": " + r.text);
-  if (r.op == RelationOp::approx)
-    return fmt::format("{}: {} vs {} (differ {} %, z = {})", r.label, pm(r.a), pm(r.b), num(100 * r.rel, 3), num(r.z, 3));
-  return fmt::format("{}: {} vs {} (z = {}, {})", r.label, pm(r.a), pm(r.b), num(r.z, 3),
-                     r.status == RelationStatus::weak      ? "right sign, not resolved"
-                     : r.status == RelationStatus::against ? "wrong sign, within errors"
-                                                           : "contradicted");
+  const std::string holm = r.holm_no ? ", contradicted after Holm" : (r.status == RelationStatus::no ? ", not after Holm" : "");
+  if (r.op == RelationOp::test) return r.label + (r.text.empty() ? "" : ": " + r.text) + holm;
+  const std::string what = r.status == RelationStatus::weak      ? "right sign, not resolved"
+                           : r.status == RelationStatus::against ? "wrong sign, within errors"
+                           : r.status == RelationStatus::unresolved ? "not resolved"
+                                                                    : "contradicted";
+  if (r.op == RelationOp::greater)
+    return fmt::format("{}: {} vs {} (z = {}, {}{})", r.label, pm(r.a), pm(r.b), num(r.z, 3), what, holm);
+  return fmt::format("{}: {} ({}, {}{})", r.label, r.op == RelationOp::at_most || std::isnan(r.rel) ? pm(r.a)
+                                                                                                  : pm(r.a) + " vs " + pm(r.b),
+                     effect_text(r), what, holm);
 }
 
 std::string verdict_md(CheckVerdict v) {
@@ -133,7 +138,7 @@ std::string md_header(const Campaign& c) {
                     c.velocity_series.empty() ? "none" : fmt::format("{}", fmt::join(c.velocity_series, ", ")),
                     c.depth_series.empty() ? "none" : fmt::format("{}", fmt::join(c.depth_series, ", ")));
   md += fmt::format("Regimes (v in sqrt(dg); {}): I {}, II {} (zeta1), III {} (zeta2), N_inf over {}, eps fit over {}. "
-                    "Significance: {} sigma; ≈ means within {} % (depth: {} %) or within {} sigma.\n\n",
+                    "Significance: {} sigma; ≈ within {} % (depth: {} %) is an equivalence test at {} sigma.\n\n",
                     s.given.empty() ? "all defaults" : fmt::format("from the database: {}", fmt::join(s.given, ", ")),
                     range_s(s.regime1), range_s(s.regime2), range_s(s.regime3), range_s(s.nsat), range_s(s.eps),
                     num(s.sigma), num(100 * s.approx_tol, 3), num(100 * s.depth_approx_tol, 3), num(s.sigma));
@@ -159,8 +164,10 @@ std::string md_summary(const Analysis& a) {
   }
   md += rows.empty() ? "No ordering could be checked (no steady data).\n\n"
                      : md_table({"check", "paper", "holds", "consistent", "fails", "no data"}, rows) + "\n";
-  md += "holds: every relation holds beyond the significance threshold (≈: within the tolerance or the errors); "
-        "consistent: none contradicted beyond it; fails: at least one contradicted. Details below.\n\n";
+  md += "holds: every relation established beyond the significance threshold (≈: the interval of the difference "
+        "inside the tolerance); fails: a relation contradicted after Holm's correction over the claim's relations; "
+        "consistent otherwise. The claim verdicts (reproduced / not reproduced at this scale) are REPRODUCTION.md's. "
+        "Details below.\n\n";
   return md;
 }
 
@@ -344,8 +351,10 @@ std::string md_orderings(const Analysis& a) {
   std::string md = "## The paper's orderings, checked\n\n";
   md += "Each relation A > B is judged by z = (A - B) / sqrt(err_A^2 + err_B^2): holds when z > sigma, right sign "
         "but not resolved when 0 < z <= sigma, wrong sign within errors when -sigma <= z <= 0, contradicted when "
-        "z < -sigma. A ≈ B holds when the two differ by at most the tolerance (relative to the larger) or by at most "
-        "sigma standard errors. Listed per condition: the values in the statement's order and every relation that "
+        "z < -sigma. A ≈ B within a tolerance (relative to the larger) is an equivalence test: holds when the sigma "
+        "interval of A - B lies inside the tolerance, contradicted when |A - B| exceeds it by more than sigma "
+        "errors, not resolved otherwise. A contradiction fails its check only after Holm's correction over the "
+        "claim's relations. Listed per condition: the values in the statement's order and every relation that "
         "does not hold.\n\n";
   std::string last;
   std::vector<std::vector<std::string>> rows;
@@ -394,23 +403,24 @@ std::string markdown(const Campaign& c, const Analysis& a) {
 // ---------------------------------------------------------------- CSV tables
 
 std::string points_csv(const std::vector<Point>& pts) {
+  // N: distinct grains touching the intruder; N_pairs: grain-surface contact pairs (profile_theta.csv).
   Csv t({"shape", "mu", "velocity", "depth", "h", "F_D", "F_D_err", "F_L", "F_L_err", "N", "N_err", "replicas",
-         "unsteady", "steady"});
+         "unsteady", "steady", "N_pairs", "N_pairs_err"});
   for (const auto& p : pts)
     t.row({p.shape, cnum(p.mu), cnum(p.velocity), cnum(p.depth), cnum(p.h), cnum(p.F_D.mean), cnum(p.F_D.err),
            cnum(p.F_L.mean), cnum(p.F_L.err), cnum(p.N.mean), cnum(p.N.err), std::to_string(p.replicas),
-           std::to_string(p.unsteady), p.steady ? "1" : "0"});
+           std::to_string(p.unsteady), p.steady ? "1" : "0", cnum(p.N_pairs.mean), cnum(p.N_pairs.err)});
   return t.str();
 }
 
-std::string table1_csv(const Analysis& a) {
+std::string table1_csv(const std::vector<FitRow>& fits) {
   Csv t({"shape", "mu", "depth", "points", "excluded", "v_min", "F_Y", "F_Y_err", "eps", "eps_err", "N0", "N0_err",
          "eps_r2", "eps_r2_linear", "eps_n", "zeta1", "zeta1_err", "zeta1_err_fit", "alpha", "alpha_err", "zeta1_r2",
          "zeta1_r2_linear", "zeta1_n", "zeta1_without_eps", "zeta1_without_eps_err", "zeta1_at_paper_eps",
          "zeta1_at_paper_eps_err", "zeta2", "zeta2_err", "beta_prime", "beta_prime_err", "beta", "beta_err",
          "zeta2_r2", "zeta2_r2_linear", "zeta2_n", "paper_minus_eps", "paper_zeta1", "paper_r2_zeta1", "paper_zeta2",
          "paper_r2_zeta2", "note"});
-  for (const auto& f : a.fits) {
+  for (const auto& f : fits) {
     const auto* p = paper1(f.shape, f.mu);
     auto opt = [](bool ok, double x) { return ok ? cnum(x) : "nan"; };
     std::string note;
@@ -435,13 +445,16 @@ std::string table1_csv(const Analysis& a) {
 
 std::string table2_csv(const Analysis& a) {
   Csv t({"shape", "mu", "depth", "N0", "N0_err", "N_inf", "N_inf_err", "n_sat", "phi", "phi_err", "N_vmin", "N_vmin_err",
-         "phi_vmin", "phi_vmin_err", "l_cs", "S", "lcs_over_S", "paper_phi", "paper_lcs_over_S"});
+         "phi_vmin", "phi_vmin_err", "l_cs", "S", "lcs_over_S", "paper_phi", "paper_lcs_over_S", "eps_pairs",
+         "eps_pairs_err", "phi_pairs", "phi_pairs_err"});
   for (const auto& f : a.fits) {
     const auto* p = paper2(f.shape);
     t.row({f.shape, cnum(f.mu), cnum(f.depth), f.eps_ok ? cnum(f.eps.n0) : "nan", f.eps_ok ? cnum(f.eps.n0_err) : "nan",
            cnum(f.N_inf.mean), cnum(f.N_inf.err), std::to_string(f.n_sat), cnum(f.phi.mean), cnum(f.phi.err),
            cnum(f.N_vmin.mean), cnum(f.N_vmin.err), cnum(f.phi_vmin.mean), cnum(f.phi_vmin.err), cnum(f.l_cs),
-           cnum(f.perimeter), cnum(f.lcs_over_S), p ? cnum(p->phi_sim) : "nan", p ? cnum(p->lcs_over_S) : "nan"});
+           cnum(f.perimeter), cnum(f.lcs_over_S), p ? cnum(p->phi_sim) : "nan", p ? cnum(p->lcs_over_S) : "nan",
+           f.eps_pairs_ok ? cnum(f.eps_pairs.eps) : "nan", f.eps_pairs_ok ? cnum(f.eps_pairs.eps_err) : "nan",
+           cnum(f.phi_pairs.mean), cnum(f.phi_pairs.err)});
   }
   return t.str();
 }
@@ -470,25 +483,31 @@ std::string depth_csv(const Analysis& a) {
 
 std::string orderings_csv(const Analysis& a) {
   Csv t({"id", "condition", "mu", "velocity", "depth", "verdict", "relation", "op", "a", "a_err", "b", "b_err", "z",
-         "rel_diff", "status", "text"});
+         "rel_diff", "tol", "margin", "p_no", "status", "holm_no", "shapes", "text"});
   for (const auto& ch : a.checks)
     for (const auto& r : ch.relations)
       t.row({ch.id, ch.condition, cnum(ch.mu), cnum(ch.velocity), cnum(ch.depth), to_string(ch.verdict), r.label,
              std::string(1, static_cast<char>(r.op)), cnum(r.a.mean), cnum(r.a.err), cnum(r.b.mean), cnum(r.b.err),
-             cnum(r.z), cnum(r.rel), to_string(r.status), r.text});
+             cnum(r.z), cnum(r.rel), cnum(r.tol), cnum(r.margin), cnum(r.p_no), to_string(r.status),
+             r.holm_no ? "1" : "0", fmt::format("{}", fmt::join(r.shapes, " ")), r.text});
   return t.str();
 }
 
 std::string orderings_summary_csv(const Analysis& a) {
-  Csv t({"id", "condition", "mu", "velocity", "depth", "verdict", "relations", "yes", "weak", "against", "no",
-         "statement", "values", "note"});
+  Csv t({"id", "condition", "mu", "velocity", "depth", "verdict", "relations", "yes", "weak", "against", "unresolved",
+         "no", "no_after_holm", "statement", "values", "note"});
   for (const auto& ch : a.checks) {
     std::map<RelationStatus, int> k;
-    for (const auto& r : ch.relations) k[r.status]++;
+    int holm = 0;
+    for (const auto& r : ch.relations) {
+      k[r.status]++;
+      holm += r.holm_no;
+    }
     t.row({ch.id, ch.condition, cnum(ch.mu), cnum(ch.velocity), cnum(ch.depth), to_string(ch.verdict),
            std::to_string(ch.relations.size()), std::to_string(k[RelationStatus::yes]),
            std::to_string(k[RelationStatus::weak]), std::to_string(k[RelationStatus::against]),
-           std::to_string(k[RelationStatus::no]), ch.statement, ch.values, ch.note});
+           std::to_string(k[RelationStatus::unresolved]), std::to_string(k[RelationStatus::no]), std::to_string(holm),
+           ch.statement, ch.values, ch.note});
   }
   return t.str();
 }
@@ -610,7 +629,8 @@ std::string write_analysis_files(const Campaign& c, const Analysis& a, const fs:
   fs::create_directories(out_dir);
   const std::string md = markdown(c, a);
   io::write_file_atomically(out_dir / "report.md", md);
-  io::write_file_atomically(out_dir / "table1.csv", table1_csv(a));
+  io::write_file_atomically(out_dir / "table1.csv", table1_csv(a.fits));
+  io::write_file_atomically(out_dir / "table1_paper_ranges.csv", table1_csv(a.fits_paper));
   io::write_file_atomically(out_dir / "table2.csv", table2_csv(a));
   io::write_file_atomically(out_dir / "yield_drag.csv", yield_csv(a, c.settings));
   io::write_file_atomically(out_dir / "depth_fits.csv", depth_csv(a));
@@ -628,7 +648,7 @@ int analyze(const fs::path& db, const fs::path& out_dir0) {
   const Analysis a = analyze_campaign(c);
   const std::string md = write_analysis_files(c, a, out_dir);
   fmt::print("{}\n", md);
-  fmt::print("[analyze] wrote report.md, table1.csv, table2.csv, yield_drag.csv, depth_fits.csv, orderings.csv, "
+  fmt::print("[analyze] wrote report.md, table1.csv, table1_paper_ranges.csv, table2.csv, yield_drag.csv, depth_fits.csv, orderings.csv, "
              "orderings_summary.csv, velocity_points.csv, depth_points.csv, excluded.csv in {}\n",
              out_dir.string());
   return 0;
@@ -647,7 +667,7 @@ int plot(const fs::path& db, const fs::path& out_dir0) {
   fs::create_directories(data);
   io::write_file_atomically(data / "velocity_points.csv", points_csv(c.velocity));
   io::write_file_atomically(data / "depth_points.csv", points_csv(c.depth));
-  io::write_file_atomically(data / "table1.csv", table1_csv(a));
+  io::write_file_atomically(data / "table1.csv", table1_csv(a.fits));
   io::write_file_atomically(data / "depth_fits.csv", depth_csv(a));
   io::write_file_atomically(data / "profiles.csv", profiles_csv(profiles));
   const Settings& s = c.settings;

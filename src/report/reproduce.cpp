@@ -17,6 +17,7 @@
 #include "io/atomic_file.hpp"
 #include "observe/bed_drift.hpp"  // kCarriedShare only: a constant, no link to the layer
 #include "report/analysis_files.hpp"
+#include "report/claims/claims_report.hpp"
 #include "report/paper_reference.hpp"
 #include "report/report.hpp"
 
@@ -192,8 +193,9 @@ bool has_cases(const Ctx& x, const std::string& shape, double mu) {
   return false;
 }
 
-const FitRow* fit_of(const Ctx& x, const std::string& shape, double mu) {
-  for (const auto& f : x.a.fits)
+// The fit of (shape, mu) at the main depth over our ranges, or over the paper's (paper_ranges).
+const FitRow* fit_of(const Ctx& x, const std::string& shape, double mu, bool paper_ranges = false) {
+  for (const auto& f : paper_ranges ? x.a.fits_paper : x.a.fits)
     if (f.shape == shape && std::fabs(f.mu - mu) < 1e-12 && f.depth == x.c.main_depth) return &f;
   return nullptr;
 }
@@ -302,7 +304,7 @@ std::vector<std::string> t1_row(const Ctx& x, const paper::Table1Row& p, int q, 
   std::vector<std::string> r{p.shape, mu_s(p.mu), fmt::format("{} (l. {})", num(paper_value(p, q), 4), p.line)};
   const std::string pr2 = std::isfinite(paper_r2(p, q)) ? num(paper_r2(p, q), 3) : "-";
   if (!f) {
-    r.insert(r.end(), {has_cases(x, p.shape, p.mu) ? "no done case yet" : "not in this campaign", "", pr2, "", "", ""});
+    r.insert(r.end(), {has_cases(x, p.shape, p.mu) ? "no done case yet" : "not in this campaign", "", pr2, "", "", "", ""});
     return r;
   }
   const Cell c = cell_of(*f, q);
@@ -310,8 +312,13 @@ std::vector<std::string> t1_row(const Ctx& x, const paper::Table1Row& p, int q, 
     ++t.compared;
     t.within += std::fabs(c.v.mean - paper_value(p, q)) <= x.c.settings.sigma * c.v.err;
   }
+  // The same fit over the paper's printed range (l. 184), where it has points.
+  const FitRow* fp = fit_of(x, p.shape, p.mu, true);
+  const Cell cp = fp ? cell_of(*fp, q) : Cell{};
+  const std::string over_paper =
+      cp.ok ? fmt::format("{} ({} points)", pm(cp.v), cp.n) : (cp.note.empty() ? "n/a" : "n/a (" + cp.note + ")");
   r.insert(r.end(), {c.ok ? pm(c.v) : "n/a", c.ok ? z_s(c.v, paper_value(p, q)) : "", pr2,
-                     c.ok ? num(c.r2, 3) : "", c.ok ? std::to_string(c.n) : "", c.ok ? "" : c.note});
+                     c.ok ? num(c.r2, 3) : "", c.ok ? std::to_string(c.n) : "", over_paper, c.ok ? "" : c.note});
   return r;
 }
 
@@ -346,7 +353,7 @@ std::vector<std::string> t1_mean_row(const Ctx& x, const paper::Table1Row& p, in
                                                 : fmt::format("- printed (l. {}); {} the mean of its rows", p.line,
                                                               num(computed, 4));
   return {"Mean", mu_s(p.mu), pr, n ? pm(ours) : "n/a", n ? z_s(ours, computed) : "", "", "",
-          n ? fmt::format("{} shapes", n) : "", "z against the mean of the paper's rows"};
+          n ? fmt::format("{} shapes", n) : "", "", "z against the mean of the paper's rows"};
 }
 
 // "1.05 (0.52 to 2.4, 21 fits)": the plain mean and range of some fits' values.
@@ -388,13 +395,23 @@ std::string table1_section(const Ctx& x) {
   std::string md = "## Table 1: contact and kinetic-drag fits\n\n";
   md += "The paper's Table 1 (tex lines 140-182) beside our fits at the main depth. Its \"Mean\" rows repeat S7's "
         "values (a misprint); the mean of its own rows is given beside them.\n\n";
+  const Settings& ps = x.a.paper_settings;
+  md += fmt::format("\"ours\" is fitted over our ranges (eps over {}, zeta1 over {}, zeta2 over {}); \"ours over the "
+                    "paper's range\" over the ranges the paper prints (l. 184: regime II 8-12, III 10-12; eps over "
+                    "regimes I and II, {}), ends included, where they hold the 3 points a fit needs "
+                    "(tables/table1_paper_ranges.csv). ln N is curved in v, so eps depends on the range.\n\n",
+                    range_s(x.c.settings.eps), range_s(x.c.settings.regime2), range_s(x.c.settings.regime3),
+                    range_s(ps.eps));
   for (int q = 0; q < 3; ++q) {
     Tally t;
     Rows rows;
     for (const auto& p : paper::table1()) rows.push_back(t1_row(x, p, q, t));
     for (const auto& p : paper::table1_mean_rows()) rows.push_back(t1_mean_row(x, p, q));
     md += fmt::format("### {}\n\n", kQuantity[q]);
-    md += markdown_table({"Shape", "mu", "paper", "ours", "z", "paper R^2", "our R^2", "points", "note"}, rows) + "\n";
+    md += markdown_table({"Shape", "mu", "paper", "ours", "z", "paper R^2", "our R^2", "points",
+                          "ours over the paper's range", "note"},
+                         rows) +
+          "\n";
     md += fmt::format("{} of {} cells with an error lie within {} standard errors (ours) of the paper's value.\n\n",
                       t.within, t.compared, num(x.c.settings.sigma));
     if (q == 1) md += zeta1_parts_paragraph(x);
@@ -404,28 +421,35 @@ std::string table1_section(const Ctx& x) {
 
 // ---------------------------------------------------------------- Table 2
 
-std::vector<std::string> t2_row(const Ctx& x, const paper::Table2Row& p) {
+// The mean over mu of one of a shape's phi values (sd / sqrt(n)), and the values per mu.
+Value phi_over_mu(const Ctx& x, const std::string& shape, Value FitRow::*phi, std::string* per_mu_text = nullptr) {
   std::vector<double> phis;
   std::vector<std::string> per_mu;
-  const auto shape = body::default_shape(p.shape);
-  const double lcs = body::cross_section(shape) / body::perimeter(shape);
   Value one;
   for (const auto& f : x.a.fits) {
-    if (f.shape != p.shape || f.depth != x.c.main_depth || !f.phi.ok()) continue;
-    phis.push_back(f.phi.mean);
-    one = f.phi;
-    per_mu.push_back(fmt::format("mu = {}: {}", mu_s(f.mu), pm(f.phi)));
+    if (f.shape != shape || f.depth != x.c.main_depth || !(f.*phi).ok()) continue;
+    phis.push_back((f.*phi).mean);
+    one = f.*phi;
+    per_mu.push_back(fmt::format("mu = {}: {}", mu_s(f.mu), pm(f.*phi)));
   }
-  Value mean = one;
-  if (phis.size() > 1) {
-    const auto m = analysis::weighted_mean(phis);
-    mean = {m.mean, m.err};
-  }
+  if (per_mu_text) *per_mu_text = fmt::format("{}", fmt::join(per_mu, "; "));
+  if (phis.size() <= 1) return one;
+  const auto m = analysis::weighted_mean(phis);
+  return {m.mean, m.err};
+}
+
+std::vector<std::string> t2_row(const Ctx& x, const paper::Table2Row& p) {
+  const auto shape = body::default_shape(p.shape);
+  const double lcs = body::cross_section(shape) / body::perimeter(shape);
+  std::string per_mu;
+  const Value mean = phi_over_mu(x, p.shape, &FitRow::phi, &per_mu);
+  const Value pairs = phi_over_mu(x, p.shape, &FitRow::phi_pairs);
   return {p.shape,
           fmt::format("{} (l. {})", num(p.phi_sim, 2), p.line),
-          phis.empty() ? "n/a" : pm(mean),
-          phis.empty() ? "" : z_s(mean, p.phi_sim),
-          per_mu.empty() ? "" : fmt::format("{}", fmt::join(per_mu, "; ")),
+          mean.ok() ? pm(mean) : "n/a",
+          mean.ok() ? z_s(mean, p.phi_sim) : "",
+          per_mu,
+          pairs.ok() ? pm(pairs) : "n/a",
           num(p.lcs_over_S, 2),
           num(lcs, 3)};
 }
@@ -435,12 +459,16 @@ std::string table2_section(const Ctx& x) {
   md += fmt::format("The paper's Table 2 (tex lines 117-135) beside ours: N_0 from the contact fit, N_inf the mean N "
                     "over v in {}; our phi per shape is the mean over mu (sd / sqrt(n)). Our l_cs / S is our shapes' "
                     "geometry: S2 is 20 d x 10 d as the text says (0.167; the paper's 0.20 implies 15 d x 10 d), S5 "
-                    "is 6.7 d x 10 d (not printed).\n\n",
+                    "is 6.7 d x 10 d (not printed). Our N counts the distinct grains touching the intruder (as in Tables 1 and 2, "
+                    "Fig. 4 and every claim); \"contact pairs\" counts grain-surface-disk contacts (a grain touching two "
+                    "surface disks counts twice, as LAMMPS's compute contact/atom on the intruder's atoms would), from "
+                    "each case's profile_theta.csv over the same steady state (tables/table2.csv: eps_pairs, "
+                    "phi_pairs).\n\n",
                     range_s(x.c.settings.nsat));
   Rows rows;
   for (const auto& p : paper::table2()) rows.push_back(t2_row(x, p));
-  md += markdown_table({"Shape", "paper phi", "our phi (mean over mu)", "z", "ours per mu", "paper l_cs/S",
-                        "our l_cs/S"},
+  md += markdown_table({"Shape", "paper phi", "our phi (mean over mu)", "z", "ours per mu", "ours, contact pairs",
+                        "paper l_cs/S", "our l_cs/S"},
                        rows) +
         "\n";
   return md;
@@ -452,7 +480,7 @@ std::string ours_bound(const std::string& key, const Settings& s) {
   const std::map<std::string, const Range*> ranges{
       {"regime1", &s.regime1},   {"regime2", &s.regime2},   {"regime3", &s.regime3},
       {"lift_low", &s.lift_low}, {"lift_mid", &s.lift_mid}, {"lift_high", &s.lift_high},
-      {"s2_lift_peak", &s.s2_lift_peak}, {"lift_flat_mu0", &s.lift_flat_mu0}, {"fr_constant_end", &s.fr_constant_end}};
+      {"s2_lift_peak", &s.s2_lift_peak}, {"lift_flat_mu0", &s.lift_flat_mu0}, {"constant_end", &s.constant_end}};
   const std::map<std::string, const double*> numbers{
       {"drag_high_above", &s.drag_high_above}, {"drag_low_below", &s.drag_low_below},
       {"approx_tol", &s.approx_tol},           {"depth_approx_tol", &s.depth_approx_tol},
@@ -505,121 +533,10 @@ std::string regimes_section(const Ctx& x) {
         "are chosen so that every fit has points.\n\n";
   md += bounds_table(x) + "\n";
   md += "The paper prints no yield-drag values, only their ordering (claim `yield_drag` below) and that friction "
-        "brings a constant-drag regime ending near v = 1.12-1.23 (l. 96). Ours (F_Y = F_D at the lowest steady "
-        "velocity; constant while |F_D - F_Y| <= max(" +
+        "brings a constant-drag regime ending near v = 1.12-1.23 (l. 96; regime I, l. 184: 1 < v < 4). Ours (F_Y = "
+        "F_D at the lowest steady velocity; the extent below is descriptive, constant while |F_D - F_Y| <= max(" +
         num(x.c.settings.const_drag_tol) + " F_Y, " + num(x.c.settings.sigma) + " sigma)):\n\n";
   return md + yield_table(x) + "\n";
-}
-
-// ---------------------------------------------------------------- claims
-
-struct Verdict {
-  std::string text;  // holds / does not hold / consistent within errors, not resolved / not testable at this scale
-  std::string counts;
-};
-
-Verdict verdict_of(const std::vector<const Check*>& cs) {
-  std::map<CheckVerdict, int> k;
-  for (const auto* c : cs) k[c->verdict]++;
-  const int no_data = k[CheckVerdict::no_data], tested = static_cast<int>(cs.size()) - no_data;
-  const std::string counts =
-      fmt::format("{} of {} conditions hold, {} consistent, {} fail{}", k[CheckVerdict::holds], tested,
-                  k[CheckVerdict::consistent], k[CheckVerdict::fails],
-                  no_data ? fmt::format(", {} without data", no_data) : "");
-  if (tested == 0)
-    return {"not testable at this scale",
-            cs.empty() ? "no condition of this campaign" : fmt::format("no data in any of {} conditions", cs.size())};
-  if (k[CheckVerdict::fails]) return {"does not hold", counts};
-  if (k[CheckVerdict::holds] == tested) return {"holds", counts};
-  return {"consistent within errors, not resolved", counts};
-}
-
-// A Table 1 claim: our values over shapes and mu against the range of the paper's own Table 1 column.
-Verdict table1_claim(const Ctx& x, int q, std::string& values) {
-  std::vector<double> v;
-  for (const auto& f : x.a.fits)
-    if (f.depth == x.c.main_depth && cell_of(f, q).ok) v.push_back(cell_of(f, q).v.mean);
-  double lo = INFINITY, hi = -INFINITY;
-  for (const auto& p : paper::table1()) {
-    lo = std::min(lo, paper_value(p, q));
-    hi = std::max(hi, paper_value(p, q));
-  }
-  if (v.empty()) return {"not testable at this scale", "no fit succeeded"};
-  const auto m = analysis::weighted_mean(v);
-  values = fmt::format("ours: mean {} over {} fits (range {} .. {}); the paper's own values span {} .. {}",
-                       pm(m.mean, m.err), v.size(), num(*std::min_element(v.begin(), v.end()), 3),
-                       num(*std::max_element(v.begin(), v.end()), 3), num(lo, 3), num(hi, 3));
-  const bool in = m.mean >= lo && m.mean <= hi;
-  return {in ? "holds" : "does not hold", "our mean inside the range of the paper's own Table 1 values"};
-}
-
-int table1_q(const std::string& id) { return id == "table1_eps" ? 0 : (id == "table1_zeta1" ? 1 : 2); }
-
-std::vector<const Check*> checks_of(const Ctx& x, const std::string& id) {
-  std::vector<const Check*> out;
-  for (const auto& ch : x.a.checks)
-    if (ch.id == id) out.push_back(&ch);
-  return out;
-}
-
-Verdict claim_verdict(const Ctx& x, const paper::Claim& cl, std::string& values) {
-  const std::string id = cl.id;
-  return id.rfind("table1_", 0) == 0 ? table1_claim(x, table1_q(id), values) : verdict_of(checks_of(x, id));
-}
-
-std::string condition_rows(const std::vector<const Check*>& cs) {
-  const std::size_t shown_max = 12;
-  Rows rows;
-  for (std::size_t i = 0; i < cs.size() && i < shown_max; ++i) {
-    std::vector<std::string> bad;
-    for (const auto& r : cs[i]->relations)
-      if (r.status != RelationStatus::yes && bad.size() < 3)
-        bad.push_back(fmt::format("{} ({}, z = {})", r.label, to_string(r.status), num(r.z, 3)));
-    rows.push_back({cs[i]->condition, to_string(cs[i]->verdict), cs[i]->values, fmt::format("{}", fmt::join(bad, "; ")),
-                    cs[i]->note});
-  }
-  std::string md = markdown_table({"condition", "verdict", "what we measured", "relations not holding (first 3)", "note"}, rows);
-  if (cs.size() > shown_max) md += fmt::format("\nand {} more conditions (tables/orderings_summary.csv)\n", cs.size() - shown_max);
-  return md;
-}
-
-// "quick (h = 10)": the other campaign's name and its main depth.
-std::string beside_name(const Ctx& x) {
-  return fmt::format("{} (h = {})", x.c.name.empty() ? "(unnamed)" : x.c.name, num(x.c.main_depth));
-}
-
-std::string claims_section(const Ctx& x) {
-  std::string md = "## The paper's claims on our data\n\n";
-  md += fmt::format("Each ordering is tested per condition (friction, velocity, depth) as `dragdem analyze` does "
-                    "(docs/analysis.md: A > B holds when (A - B) / sqrt(err_A^2 + err_B^2) > {0}; A ≈ B when within "
-                    "the tolerance or {0} errors). A claim holds when every tested condition holds, does not hold "
-                    "when one fails, and is not testable when the campaign has no condition for it.\n\n",
-                    num(x.c.settings.sigma));
-  std::vector<std::string> head{"claim", "tex", "verdict", "conditions"};
-  if (x.beside) {
-    head.push_back("on " + beside_name(*x.beside));
-    md += fmt::format("The last column is the verdict on campaign {} (`{}`), tested the same way.\n\n",
-                      beside_name(*x.beside), shown(x.beside->c.db));
-  }
-  Rows summary;
-  std::string detail;
-  for (const auto& cl : paper::claims()) {
-    const std::string id = cl.id;
-    std::string values;
-    const auto cs = checks_of(x, id);
-    const Verdict v = claim_verdict(x, cl, values);
-    summary.push_back({"`" + id + "`", fmt::format("l. {}", cl.line), "**" + v.text + "**", v.counts});
-    if (x.beside) {
-      std::string unused;
-      summary.back().push_back(claim_verdict(*x.beside, cl, unused).text);
-    }
-    detail += fmt::format("### `{}` (l. {}): {}\n\nPaper: {}\n\n", id, cl.line, v.text, cl.wording);
-    if (v.text == "not testable at this scale") detail += fmt::format("Needs {}.\n\n", cl.needs);
-    if (!values.empty()) detail += values + ".\n\n";
-    if (!cs.empty()) detail += fmt::format("Tested: {}\n\n{}\n", cs.front()->statement, condition_rows(cs));
-  }
-  md += markdown_table(head, summary) + "\n" + detail;
-  return md;
 }
 
 // ---------------------------------------------------------------- figures
@@ -730,6 +647,31 @@ const SeriesScale* first_series(const Ctx& x, bool depth) {
   return nullptr;
 }
 
+// ---------------------------------------------------------------- claims
+
+// "W = 100, h = 30": the box and depth a claim's verdict was reached at.
+std::string scale_words(const Ctx& x, bool depth) {
+  const SeriesScale* s = first_series(x, depth);
+  if (!s) return "";
+  return fmt::format("W = {}, h = {}", list_s(s->width), depth ? list_s(s->depth) : num(x.c.main_depth));
+}
+
+// "quick (h = 10)": the other campaign's name and its main depth.
+std::string beside_name(const Ctx& x) {
+  return fmt::format("{} (h = {})", x.c.name.empty() ? "(unnamed)" : x.c.name, num(x.c.main_depth));
+}
+
+ClaimsView claims_view(const Ctx& x) {
+  return {x.a, x.c.settings.sigma, scale_words(x, false), scale_words(x, true), beside_name(x)};
+}
+
+std::string claims_section(const Ctx& x) {
+  const ClaimsView ours = claims_view(x);
+  if (!x.beside) return claims_markdown(ours, nullptr, "");
+  const ClaimsView other = claims_view(*x.beside);
+  return claims_markdown(ours, &other, shown(x.beside->c.db));
+}
+
 std::string times_s(const std::string& ratio) { return ratio.empty() ? "" : " (x " + ratio + ")"; }
 
 std::string reduction_bullets(const SeriesScale& s) {
@@ -753,15 +695,20 @@ std::string reduction_bullets(const SeriesScale& s) {
 }
 
 std::string outcome_bullet(const Ctx& x) {
-  std::map<std::string, int> k;
-  for (const auto& cl : paper::claims()) {
-    std::string values;
-    k[claim_verdict(x, cl, values).text]++;
+  std::map<ClaimVerdict, int> k;
+  int untestable_yet = 0;
+  const auto os = claim_outcomes(claims_view(x));
+  for (const auto& o : os) {
+    if (!o.def->evaluate)
+      ++untestable_yet;
+    else
+      k[o.j.verdict]++;
   }
-  return fmt::format("- Outcome on this campaign: of {} claims, {} hold, {} do not hold, {} are consistent within "
-                     "errors but not resolved, {} are not testable at this scale (details above).\n",
-                     paper::claims().size(), k["holds"], k["does not hold"], k["consistent within errors, not resolved"],
-                     k["not testable at this scale"]);
+  return fmt::format("- Outcome on this campaign: of {} claims, {} reproduced, {} not reproduced at this scale, {} "
+                     "consistent but not resolved, {} not testable on this campaign, {} not testable yet (details "
+                     "above).\n",
+                     os.size(), k[ClaimVerdict::reproduced], k[ClaimVerdict::not_reproduced],
+                     k[ClaimVerdict::unresolved], k[ClaimVerdict::not_testable], untestable_yet);
 }
 
 // Whether the runs' beds stayed at rest (summary.json's bed_drift): in a

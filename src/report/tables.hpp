@@ -1,13 +1,15 @@
 #pragma once
 // The paper's section 3 computed on a campaign: Table 1 (eps, zeta1, zeta2),
-// Table 2 (phi against l_cs/S), the yield drag and constant-drag regime, the
-// depth fits, and every ordering the paper states, checked on our data.
+// over our fit ranges and the paper's printed ones, Table 2 (phi against
+// l_cs/S), the yield drag and constant-drag regime, the depth fits; and the
+// paper's claims tested on them (src/report/claims/, one unit per claim).
 // Internal to the report layer; docs/analysis.md describes the methods.
 #include <string>
 #include <vector>
 
 #include "analysis/fits.hpp"
 #include "report/campaign_data.hpp"
+#include "report/claims/relation.hpp"
 #include "report/paper_reference.hpp"
 
 namespace dragdem::report {
@@ -47,6 +49,15 @@ struct FitRow {
   Value N_vmin;    // N at v_min
   Value phi;       // N_inf / N0 (fit)
   Value phi_vmin;  // N_inf / N(v_min)
+  // ln N over the saturation range (settings.nsat): how fast N still falls there.
+  bool sat_ok = false;
+  analysis::ExponentialFit eps_sat;
+  // The contacts counted as grain-surface contact pairs (profile_theta.csv's
+  // sum, a LAMMPS contact/atom count) beside our distinct grains: N_inf / N_0
+  // of the pairs (N_0 from a contact fit of the pair counts).
+  Value phi_pairs;
+  bool eps_pairs_ok = false;
+  analysis::ExponentialFit eps_pairs;
   double l_cs = kNaN, perimeter = kNaN, lcs_over_S = kNaN;
 };
 
@@ -60,49 +71,21 @@ struct DepthRow {
   analysis::LineFit drag, lift;
 };
 
-// What a relation states; the value is the character of orderings.csv's op column.
-enum class RelationOp : char { greater = '>', approx = '~', test = 'b' };
-
-// How a relation came out: weak is the right sign within sigma, against the
-// wrong sign within sigma, no contradicted beyond sigma.
-enum class RelationStatus { yes, weak, against, no };
-std::string to_string(RelationStatus s);  // "yes", "weak", "against", "no"
-
-// A check's verdict: holds (every relation yes), consistent (none
-// contradicted beyond sigma), fails, or no data (no relation to judge).
-enum class CheckVerdict { holds, consistent, fails, no_data };
-std::string to_string(CheckVerdict v);  // "holds", "consistent", "fails", "no data"
-
-// One relation inside an ordering check.
-struct Relation {
-  std::string label;  // "S1 > S5", "v=12: S7 > S6", "peak at v = 12 in [10, 14]"
-  RelationOp op = RelationOp::greater;
-  Value a, b;         // the two sides (greater and approx)
-  double z = kNaN;    // (a - b) / sqrt(ea^2 + eb^2)
-  double rel = kNaN;  // |a - b| / max(|a|, |b|) (approx)
-  RelationStatus status = RelationStatus::no;
-  std::string text;   // extra words (tests)
-};
-
-struct Check {
-  std::string id;         // drag_high, drag_low, yield_drag, ...
-  std::string statement;  // what the paper says
-  std::string condition;  // "mu = 0.1, v = 12"
-  double mu = kNaN, velocity = kNaN, depth = kNaN;
-  std::string values;     // the numbers compared, in the statement's order
-  std::vector<Relation> relations;
-  CheckVerdict verdict = CheckVerdict::no_data;
-  std::string note;
-};
-
 struct Analysis {
   std::vector<FitRow> fits;
+  std::vector<FitRow> fits_paper;  // the same fits over the paper's printed ranges (paper_ranges())
+  Settings paper_settings;         // those ranges
   std::vector<DepthRow> depth;
   std::vector<Check> checks;
   std::vector<std::string> warnings;
 };
 
 Analysis analyze_campaign(const Campaign& c);
+
+// The settings with the paper's printed fit ranges (l. 184): regime II
+// [8, 12], regime III [10, 12], eps over the exponential regime before
+// saturation [1, 12] (regimes I and II), N_inf over regime III [10, 12].
+Settings paper_ranges(const Settings& s);
 
 // The paper's printed values, for comparison (transcribed in paper_reference.cpp).
 using PaperTable1 = paper::Table1Row;

@@ -6,3 +6,5 @@ dragdem_test(test_reproduce SOURCES test_reproduce.cpp LIBS dragdem_report SQLit
 target_compile_definitions(test_reproduce PRIVATE
   DRAGDEM_PAPER_TEX="${PROJECT_SOURCE_DIR}/../shared/paper/intruder-shape-paper.tex")
 add_dependencies(test_reproduce dragdem_cli)
+# Each claim's encoding (src/report/claims/) on synthetic tables with a known verdict.
+dragdem_test(test_claims SOURCES test_claims.cpp LIBS dragdem_report dragdem_body)

@@ -486,7 +486,7 @@ TEST_F(ReportTest, OrderingsAreJudgedAsBuiltIntoTheData) {
     EXPECT_EQ(v[id][verdict], n) << id << " expected every one to be " << verdict;
   };
   all("drag_high", "holds", 3 * 2);          // v = 14, 20 for each mu
-  all("drag_low", "holds", 3 * 3);           // v = 0.1, 0.5, 1
+  all("drag_low", "holds", 3 * 2);           // v = 0.5, 1 (v = 0.1, the yield velocity, is yield_drag's)
   all("yield_drag", "holds", 3);
   all("lift_mid_order", "fails", 1);         // S3 and S7 swapped on purpose
   all("lift_mid_group", "holds", 2);         // mu = 0.1, 0.5
@@ -495,10 +495,18 @@ TEST_F(ReportTest, OrderingsAreJudgedAsBuiltIntoTheData) {
   all("lift_s6_negative", "holds", 3);
   all("lift_s2_peak", "holds", 3);           // peak at v = 10, drop at 14
   all("lift_flat_mu0", "fails", 1);          // the synthetic lift rises over 0.1..2
-  all("depth_drag_order", "holds", 2 * 6);
+  // The others 0.5 to 2.5 % apart with 1 % errors: inside "within five percent" at
+  // the deeper depths, where the 2-error interval fits the tolerance; not
+  // resolved at the shallower ones (the intercept a is a larger share there).
+  EXPECT_EQ(v["depth_drag_order"]["holds"] + v["depth_drag_order"]["consistent"], 2 * 6);
+  EXPECT_GT(v["depth_drag_order"]["holds"], 0);
+  EXPECT_EQ(v["depth_drag_order"]["fails"], 0);
   all("depth_linear", "holds", 2);
   all("depth_lift_extremes", "holds", 2);
-  all("depth_lift_s6", "holds", 2);          // v = 5: decreases; v = 1: flat
+  // v = 5: decreases (holds); v = 1: flat at -1 with errors of 0.05, whose
+  // change cannot be shown inside 5 % of 1 (consistent, not resolved).
+  EXPECT_EQ(v["depth_lift_s6"]["holds"], 1);
+  EXPECT_EQ(v["depth_lift_s6"]["consistent"], 1);
   all("depth_spread", "fails", 2);           // S2 is 40-50 % above S6 here
   // constant_drag: holds with friction, holds ("no constant regime") without.
   all("constant_drag", "holds", 3);

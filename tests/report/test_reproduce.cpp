@@ -22,6 +22,7 @@
 
 #include "core/error.hpp"
 #include "fmt/format.h"
+#include "report/claims/claim.hpp"
 #include "report/paper_reference.hpp"
 #include "report/report.hpp"
 #include "../support/temp_dir.hpp"
@@ -253,11 +254,12 @@ TEST_F(ReproduceTest, Table2HasThePapersPhiAndOurs) {
   ASSERT_GE(s7.size(), 7u);
   EXPECT_EQ(s7[1], "0.34 (l. 132)");
   EXPECT_NEAR(std::stod(s7[2]), 0.3, 1e-6) << s7[2];  // N_inf / N0 of the model
-  EXPECT_EQ(s7[5], "0.33");
+  EXPECT_EQ(s7[5], "n/a");  // contact pairs: the synthetic cases have no profile_theta.csv
+  EXPECT_EQ(s7[6], "0.33");
   const auto s2 = cells(row_after(md_, "## Table 2", "| S2 |"));
-  ASSERT_GE(s2.size(), 7u);
-  EXPECT_EQ(s2[5], "0.2");
-  EXPECT_EQ(s2[6], "0.167");
+  ASSERT_GE(s2.size(), 8u);
+  EXPECT_EQ(s2[6], "0.2");
+  EXPECT_EQ(s2[7], "0.167");
 }
 
 TEST_F(ReproduceTest, LinksEveryFigureRelativeAndSaysWhichAreMissing) {
@@ -282,20 +284,23 @@ TEST_F(ReproduceTest, ListsTheExcludedAndTheFailedCase) {
 }
 
 TEST_F(ReproduceTest, ClaimsHaveThePapersWordsAndAVerdict) {
-  for (const auto& c : paper::claims()) {
+  for (const auto& c : claims()) {
     const std::string row = row_after(md_, "## The paper's claims on our data", std::string("| `") + c.id + "` |");
     ASSERT_FALSE(row.empty()) << c.id;
     const auto v = cells(row);
     ASSERT_GE(v.size(), 3u);
-    EXPECT_TRUE(v[2] == "**holds**" || v[2] == "**does not hold**" || v[2] == "**not testable at this scale**" ||
-                v[2] == "**consistent within errors, not resolved**")
+    EXPECT_TRUE(v[2] == "**reproduced**" || v[2] == "**not reproduced at this scale (W = 30, h = 10)**" ||
+                v[2] == "**not testable on this campaign**" || v[2] == "**consistent, not resolved**" ||
+                (v[2] == "**not testable yet**" && c.evaluate == nullptr))
         << c.id << ": " << v[2];
   }
   // No depth series here: the depth claims cannot be tested.
-  EXPECT_NE(md_.find("| `depth_linear` | l. 225 | **not testable at this scale** |"), std::string::npos);
-  // The model's zeta1 = 1.1 lies inside the paper's own range: "zeta1 ~ 1" holds; its eps = -0.1 too.
-  EXPECT_NE(md_.find("| `table1_zeta1` | l. 194 | **holds** |"), std::string::npos);
-  EXPECT_NE(md_.find("| `table1_eps` | l. 139 | **holds** |"), std::string::npos);
+  EXPECT_NE(md_.find("| `depth_linear` | l. 225 | **not testable on this campaign** |"), std::string::npos);
+  // The model's zeta1 = 1.1 lies within 0.44 of 1 (the paper's own spread): "zeta1 ≈ 1" is reproduced; its eps = -0.1 too.
+  EXPECT_NE(md_.find("| `table1_zeta1` | l. 194 | **reproduced** |"), std::string::npos);
+  EXPECT_NE(md_.find("| `table1_eps` | l. 139 | **reproduced** |"), std::string::npos);
+  // A verdict that fails names its scale.
+  EXPECT_NE(md_.find("**not reproduced at this scale (W = 30, h = 10)**"), std::string::npos);
   // The paper's wording is quoted.
   EXPECT_NE(md_.find("The S7 has higher F_L than the S6 for all the friction coefficients"), std::string::npos);
 }
@@ -314,7 +319,7 @@ TEST_F(ReproduceTest, StatesTheReductionsAndTheMisprints) {
 
 TEST_F(ReproduceTest, EveryCheckOfAnalyzeIsAPaperClaim) {
   std::set<std::string> ids;
-  for (const auto& c : paper::claims()) ids.insert(c.id);
+  for (const auto& c : claims()) ids.insert(c.id);
   std::ifstream in(dir_ / "out" / "tables" / "orderings_summary.csv");
   std::string line;
   std::getline(in, line);
@@ -428,15 +433,15 @@ TEST(ReproduceBeside, PutsTheOtherCampaignsVerdictInAColumn) {
   ASSERT_EQ(reproduce(d / "ours.sqlite", d / "out", o), 0);
   ::testing::internal::GetCapturedStdout();
   const std::string md = slurp(d / "out" / "REPRODUCTION.md");
-  EXPECT_NE(md.find("| claim | tex | verdict | conditions | on other (h = 10) |"), std::string::npos);
-  for (const auto& c : paper::claims()) {
+  EXPECT_NE(md.find("| claim | tex | verdict | deciding relation | relations | on other (h = 10) |"), std::string::npos);
+  for (const auto& c : claims()) {
     const auto v = cells(row_after(md, "## The paper's claims on our data", std::string("| `") + c.id + "` |"));
-    ASSERT_EQ(v.size(), 5u) << c.id;
+    ASSERT_EQ(v.size(), 6u) << c.id;
     if (std::string(c.id) == "lift_s7_s6") {
-      EXPECT_NE(v[2], "**does not hold**");
-      EXPECT_EQ(v[4], "does not hold");
-    } else {
-      EXPECT_EQ("**" + v[4] + "**", v[2]) << c.id;
+      EXPECT_NE(v[2], "**not reproduced at this scale (W = 30, h = 10)**");
+      EXPECT_EQ(v[5], "not reproduced at this scale (W = 30, h = 10)");
+    } else if (c.family != Family::lift) {  // the other lift claims involve S7's lift too
+      EXPECT_EQ("**" + v[5] + "**", v[2]) << c.id;
     }
   }
   EXPECT_NE(md.find("--beside"), std::string::npos);  // the regenerate command names it
