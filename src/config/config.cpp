@@ -249,6 +249,17 @@ const std::vector<Field>& fields() {
     v.push_back(choice<Gzip>("output", "gzip", {{"auto", Gzip::Auto}, {"yes", Gzip::Yes}, {"no", Gzip::No}},
                              [](Config& c) -> Gzip& { return c.output.gzip; }));
     v.push_back(number("output", "progress_every", 0, kInf, false, [](Config& c) -> double& { return c.output.progress_every; }));
+    // [fields]
+    v.push_back(integer<int>("fields", "every", 0, 1'000'000'000, [](Config& c) -> int& { return c.fields.every; }));
+    v.push_back(number("fields", "x_min", -1e6, 1e6, false, [](Config& c) -> double& { return c.fields.x_min; }));
+    v.push_back(number("fields", "x_max", -1e6, 1e6, false, [](Config& c) -> double& { return c.fields.x_max; }));
+    v.push_back(number("fields", "y_min", -1e6, 1e6, false, [](Config& c) -> double& { return c.fields.y_min; }));
+    v.push_back(number("fields", "y_max", -1e6, 1e6, false, [](Config& c) -> double& { return c.fields.y_max; }));
+    v.push_back(number("fields", "spacing", 1e-3, 1e3, false, [](Config& c) -> double& { return c.fields.spacing; }));
+    v.push_back(choice<FieldKernel>("fields", "kernel", {{"gaussian", FieldKernel::Gaussian}, {"lucy", FieldKernel::Lucy}},
+                                    [](Config& c) -> FieldKernel& { return c.fields.kernel; }));
+    v.push_back(number("fields", "width", 1e-3, 1e3, false, [](Config& c) -> double& { return c.fields.width; }));
+    v.push_back(integer<int>("fields", "blocks", 2, 1000, [](Config& c) -> int& { return c.fields.blocks; }));
     return v;
   }();
   return all;
@@ -277,7 +288,21 @@ bool is_run_name(const std::string& n) {
   });
 }
 
+void check_fields(const Config& c, const std::string& src) {
+  const auto& f = c.fields;
+  if (!(f.x_min < f.x_max) || !(f.y_min < f.y_max))
+    throw Error(fmt::format("{}: fields.x_min = {}, fields.x_max = {}, fields.y_min = {}, fields.y_max = {}: expected "
+                            "x_min < x_max and y_min < y_max",
+                            src, f.x_min, f.x_max, f.y_min, f.y_max));
+  const double points = ((f.x_max - f.x_min) / f.spacing + 1) * ((f.y_max - f.y_min) / f.spacing + 1);
+  if (f.every > 0 && points > 1e6)
+    throw Error(fmt::format("{}: fields.spacing = {} over the grid makes {:.3g} points, more than 1e6 (each kept in "
+                            "fields.blocks = {} blocks of 13 sums): use a larger spacing or a smaller grid",
+                            src, f.spacing, points, f.blocks));
+}
+
 void check_consistency(const Config& c, const std::string& src) {
+  check_fields(c, src);
   if (!is_run_name(c.run.name))
     throw Error(fmt::format("{}: run.name = \"{}\": expected a name of letters, digits and _ - . (it names the run's "
                             "directory runs/<name>; give run.output for another place)",

@@ -95,6 +95,18 @@ struct OutputSection {
   double progress_every = 2.0;     // seconds between progress lines (0: quiet)
 };
 
+// Coarse-grained continuum fields around the intruder (observe/coarse_grain.hpp),
+// averaged over the run's steady state: written as fields.csv and fields.vti.
+enum class FieldKernel { Gaussian, Lucy };
+struct FieldsSection {
+  int every = 0;  // samples between field samples (0: no fields)
+  double x_min = -20, x_max = 20, y_min = -15, y_max = 15;  // the grid, relative to the body's centre (d)
+  double spacing = 0.5;
+  FieldKernel kernel = FieldKernel::Gaussian;
+  double width = 1.0;  // Gaussian: its standard deviation (cut at 3 width); Lucy: its support radius
+  int blocks = 20;     // blocks over the maximum travel: each grid point's error is their scatter
+};
+
 struct Config {
   RunSection run;
   MaterialSection material;
@@ -102,6 +114,7 @@ struct Config {
   IntruderSection intruder;
   TimeSection time;
   OutputSection output;
+  FieldsSection fields;
   std::string source;  // file it came from, for messages
 };
 

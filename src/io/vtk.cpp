@@ -70,6 +70,20 @@ std::string vtu_text(const VtuGrid& g) {
   return s;
 }
 
+std::string vti_text(const VtiImage& g) {
+  if (g.nx < 1 || g.ny < 1 || !(g.spacing > 0)) throw Error("VTK image: needs at least one point and a positive spacing");
+  const auto npoints = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny);
+  std::string s = "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\" "
+                  "header_type=\"UInt64\">\n";
+  fmt::format_to(std::back_inserter(s),
+                 "  <ImageData WholeExtent=\"0 {} 0 {} 0 0\" Origin=\"{} {} 0\" Spacing=\"{} {} 1\">\n"
+                 "    <Piece Extent=\"0 {} 0 {} 0 0\">\n      <PointData>\n",
+                 g.nx - 1, g.ny - 1, g.origin_x, g.origin_y, g.spacing, g.spacing, g.nx - 1, g.ny - 1);
+  for (const auto& a : g.point_data) append_array(s, a, npoints);
+  s += "      </PointData>\n      <CellData>\n      </CellData>\n    </Piece>\n  </ImageData>\n</VTKFile>\n";
+  return s;
+}
+
 std::string pvd_text(const std::vector<PvdEntry>& entries) {
   std::string s = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
   for (const auto& e : entries)

@@ -34,6 +34,16 @@ struct VtuGrid {
 
 std::string vtu_text(const VtuGrid& g);
 
+// A regular 2D grid (ImageData, .vti): nx x ny points from `origin`, `spacing`
+// apart; point k = j * nx + i. ParaView opens it as an image.
+struct VtiImage {
+  double origin_x = 0, origin_y = 0, spacing = 1;
+  int nx = 0, ny = 0;
+  std::vector<VtkArray> point_data;
+};
+
+std::string vti_text(const VtiImage& g);
+
 struct PvdEntry {
   double time = 0;
   int part = 0;

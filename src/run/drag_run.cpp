@@ -19,6 +19,8 @@
 #include "io/lammps_dump.hpp"
 #include "io/table.hpp"
 #include "observe/bed_drift.hpp"
+#include "observe/contact_forces.hpp"
+#include "observe/field_recorder.hpp"
 #include "observe/intruder_probe.hpp"
 #include "observe/recorder.hpp"
 #include "run/bed.hpp"
@@ -72,6 +74,7 @@ struct Drag {
   std::unique_ptr<engine::Engine> e;
   std::unique_ptr<observe::IntruderProbe> probe;
   observe::Recorder rec;
+  std::unique_ptr<observe::FieldRecorder> fields;  // [fields] every > 0
   std::unique_ptr<io::DumpWriter> dump;
   std::unique_ptr<VtkFrames> vtk;
   std::unique_ptr<ContactsDump> contacts;
@@ -106,11 +109,26 @@ struct Drag {
                          {"recorder", rec.state()}, {"dump_frames", dump ? dump->frames_written() : 0},
                          {"vtk_frames", vtk ? vtk->frames() : 0}, {"contact_frames", contacts ? contacts->frames() : 0},
                          {"checks", checks}, {"wall_seconds", wall_seconds()}, {"resumes", resumes}};
+    if (fields) meta["run_state"]["fields"] = fields->state();
     io::write_checkpoint(file, checkpoint_of(*e, meta));
   }
 };
 
 const std::vector<std::string> kSeriesColumns{"t", "x", "F_D", "F_L", "torque", "N"};
+
+// The fields' recorder a configuration asks for ([fields] every > 0), its
+// blocks spread over the `expected` samples of the maximum travel (0: restored later).
+std::unique_ptr<observe::FieldRecorder> field_recorder(const config::Config& c, std::int64_t expected) {
+  const auto& f = c.fields;
+  if (f.every <= 0) return nullptr;
+  auto r = std::make_unique<observe::FieldRecorder>();
+  r->grid = {f.x_min, f.x_max, f.y_min, f.y_max, f.spacing,
+             f.kernel == config::FieldKernel::Gaussian ? observe::CgKernel::Gaussian : observe::CgKernel::Lucy, f.width};
+  observe::validate(r->grid, fmt::format("{}: [fields]", c.source));
+  r->every = f.every;
+  r->block_samples = std::max<std::int64_t>(1, expected / f.blocks + 1);
+  return r;
+}
 
 // A frame file of a resumed run keeps the frames its checkpoint had seen:
 // they are written to a new file beside it, which replaces it whole.
@@ -210,6 +228,7 @@ Drag start_fresh(config::Config c, const RunOptions& opt) {
   d.rec.stats_bin = c.output.stats_bin;
   const std::int64_t expected = d.total_steps / d.ts.steps_per_sample;
   d.rec.chunk_samples = std::max<std::int64_t>(d.rec.stats_bin, (expected / 200 / d.rec.stats_bin + 1) * d.rec.stats_bin);
+  d.fields = field_recorder(c, expected);
   d.length = run_length(c.intruder, d.ts.dt, d.ts.steps_per_sample, d.rec.stats_bin);
   open_outputs(d, 0);
   return d;
@@ -269,6 +288,8 @@ Drag start_resume(const fs::path& dir, const RunOptions& opt) {
   d.e = engine_from(std::move(ck), ep);
   d.probe = std::make_unique<observe::IntruderProbe>(intruder, d.e->particles().size(), d.c.output.theta_bins);
   d.rec.restore(rs.at("recorder"));
+  d.fields = field_recorder(d.c, 0);
+  if (d.fields) d.fields->restore(rs.at("fields"));
   d.length = run_length(d.c.intruder, d.ts.dt, d.ts.steps_per_sample, d.rec.stats_bin);
   d.checks = rs.value("checks", std::int64_t{0});
   d.dump_frames_before = rs.value("dump_frames", std::size_t{0});
@@ -326,6 +347,9 @@ StopReason drag_loop(Drag& d, const RunOptions& opt, std::string& failure, doubl
         auto s = d.probe->measure(*d.e, d.rec.chunks[chunk]);
         s.t = static_cast<double>(k) * d.ts.dt;
         d.rec.add(s);
+        if (d.fields && d.fields->due(d.rec.samples - 1))
+          d.fields->add(d.rec.samples - 1, d.e->particles(), observe::contact_forces(*d.e), d.probe->centre(*d.e),
+                        d.e->params().box_width);
         output_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
       if (target_reached(d, k)) {
@@ -365,6 +389,19 @@ StopReason drag_loop(Drag& d, const RunOptions& opt, std::string& failure, doubl
   }
   progress.finish(d.total_steps - first + 1);
   return StopReason::MaxTravel;
+}
+
+// The steady state's fields, written beside the profile, and what summary.json says of them.
+json fields_json(const Drag& d, std::int64_t first_sample) {
+  const auto f = observe::steady_fields(*d.fields, first_sample, d.c.intruder.velocity);
+  observe::write_fields(d.dir, *d.fields, f);
+  const auto& g = d.fields->grid;
+  return {{"files", {"fields.csv", "fields.vti"}}, {"field_samples", f.field_samples}, {"blocks", f.blocks},
+          {"grid", {{"x_min", g.x_min}, {"x_max", g.x_max}, {"y_min", g.y_min}, {"y_max", g.y_max},
+                    {"spacing", g.spacing}, {"nx", g.nx()}, {"ny", g.ny()}}},
+          {"kernel", g.kernel == observe::CgKernel::Gaussian ? "gaussian" : "lucy"}, {"width", g.width},
+          {"frame", "x, y relative to the intruder's centre; vx, vy in the lab frame, vx_rel, vy_rel relative to the "
+                    "intruder; stresses compressive positive"}};
 }
 
 json stop_json(const Drag& d, StopReason reason, const std::optional<analysis::SteadyWindow>& w) {
@@ -461,6 +498,7 @@ json summarize(Drag& d, StopReason outcome, const std::string& failure, double w
     stats["N"] = estimate_json(w->contacts, w->contacts_blocked);
     stats["torque"] = estimate_json(w->torque, w->torque_blocked);
     observe::write_profile(d.dir / "profile_theta.csv", rec.chunks, rec.chunk_samples, first_sample, c.output.theta_bins);
+    if (d.fields) summary["fields"] = fields_json(d, first_sample);
   } else {
     summary["steady_state"] = {{"reached", false}, {"reason", "fewer than 8 statistics points: run longer"}};
   }
