@@ -17,6 +17,7 @@
 #include "io/atomic_file.hpp"
 #include "run/bed.hpp"
 #include "run/drag_run.hpp"
+#include "run_to.hpp"
 #include "tiny_bed.hpp"
 
 namespace {
@@ -37,13 +38,7 @@ config::Config tiny_exact(const std::string& shape) {
   return c;
 }
 
-nlohmann::json run_to(const config::Config& c, const fs::path& dir, std::optional<std::int64_t> stop = {}) {
-  run::RunOptions o;
-  o.output = dir;
-  o.quiet = true;
-  o.stop_at_step = stop;
-  return run::run_drag(c, o);
-}
+using dragdem::testing::run_to;
 
 class ExactRun : public ::testing::Test {
  protected:

@@ -14,6 +14,7 @@
 #include "io/atomic_file.hpp"
 #include "io/table.hpp"
 #include "run/drag_run.hpp"
+#include "run_to.hpp"
 #include "tiny_bed.hpp"
 
 namespace {
@@ -36,13 +37,7 @@ config::Config with_fields(int threads) {
   return c;
 }
 
-nlohmann::json run_to(const config::Config& c, const fs::path& dir, std::optional<std::int64_t> stop = {}) {
-  run::RunOptions o;
-  o.output = dir;
-  o.quiet = true;
-  o.stop_at_step = stop;
-  return run::run_drag(c, o);
-}
+using dragdem::testing::run_to;
 
 class FieldsRun : public ::testing::Test {
  protected:
