@@ -156,6 +156,18 @@ class FiniteSize(unittest.TestCase):
         self.assertEqual(p.returncode, 1)
         self.assertIn("not a tools/bed-drift CSV", p.stderr)
 
+    def test_approximately_is_an_equivalence_test(self):
+        # "~ within 7 %" of 100 against 101: holds with 1 % errors (the 2-sigma interval of the
+        # difference, 1 +- 2.8, lies inside 7.07); unresolved with 5 % errors; 20 % apart fails.
+        import importlib.machinery
+        loader = importlib.machinery.SourceFileLoader("finite_size", TOOL)
+        spec = importlib.util.spec_from_loader("finite_size", loader)
+        tool = importlib.util.module_from_spec(spec)
+        loader.exec_module(tool)
+        self.assertEqual(tool.judge((100.0, 1.0), "~", (101.0, 1.0))[1], "holds")
+        self.assertEqual(tool.judge((100.0, 5.0), "~", (101.0, 5.0))[1], "unresolved")
+        self.assertEqual(tool.judge((100.0, 1.0), "~", (120.0, 1.0))[1], "fails")
+
     def test_bad_input_is_refused(self):
         self.assertEqual(self.run_tool(self.db, self.out, "--study").returncode, 1)
         self.assertEqual(self.run_tool(os.path.join(self.dir.name, "none.sqlite"), self.out).returncode, 1)
