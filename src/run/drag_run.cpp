@@ -18,6 +18,7 @@
 #include "io/atomic_file.hpp"
 #include "io/lammps_dump.hpp"
 #include "io/table.hpp"
+#include "body/shapes.hpp"
 #include "observe/bed_drift.hpp"
 #include "observe/contact_forces.hpp"
 #include "observe/field_recorder.hpp"
@@ -391,6 +392,13 @@ StopReason drag_loop(Drag& d, const RunOptions& opt, std::string& failure, doubl
   return StopReason::MaxTravel;
 }
 
+// The body's nominal outline about its centre, for drawing it over the fields.
+json outline_json(const body::ShapeSpec& s) {
+  json pts = json::array();
+  for (const auto& p : body::outline(s, 2)) pts.push_back({p.x, p.y});
+  return pts;
+}
+
 // The steady state's fields, written beside the profile, and what summary.json says of them.
 json fields_json(const Drag& d, std::int64_t first_sample) {
   const auto f = observe::steady_fields(*d.fields, first_sample, d.c.intruder.velocity);
@@ -400,6 +408,7 @@ json fields_json(const Drag& d, std::int64_t first_sample) {
           {"grid", {{"x_min", g.x_min}, {"x_max", g.x_max}, {"y_min", g.y_min}, {"y_max", g.y_max},
                     {"spacing", g.spacing}, {"nx", g.nx()}, {"ny", g.ny()}}},
           {"kernel", g.kernel == observe::CgKernel::Gaussian ? "gaussian" : "lucy"}, {"width", g.width},
+          {"outline", outline_json(d.probe->intruder().shape)},
           {"frame", "x, y relative to the intruder's centre; vx, vy in the lab frame, vx_rel, vy_rel relative to the "
                     "intruder; stresses compressive positive"}};
 }

@@ -59,6 +59,8 @@ TEST_F(FieldsRun, TheRunWritesItsFieldsAndDescribesThem) {
   EXPECT_EQ(f.at("grid").at("ny"), 21);
   EXPECT_GT(f.at("field_samples").get<int>(), 10);
   EXPECT_GE(f.at("blocks").get<int>(), 2) << "the errors need blocks to scatter";
+  // The body's outline to draw: the 4 x 4 S3 disk's, about its centre.
+  for (const auto& p : f.at("outline")) EXPECT_NEAR(std::hypot(p[0].get<double>(), p[1].get<double>()), 2.0, 1e-9);
   const auto t = io::read_table(dir / "fields.csv");
   EXPECT_EQ(t.rows(), 25u * 21u);
   // The grains fill the grid outside the body: a bed's packing fraction somewhere.

@@ -7,6 +7,7 @@ add_test(NAME Tools.SurfaceCompare COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT
 add_test(NAME Tools.BoxCompare COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_box_compare.py)
 add_test(NAME Tools.PlacementCompare COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_placement_compare.py)
 add_test(NAME Tools.ContactDecay COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_contact_decay.py)
+add_test(NAME Tools.FieldsMap COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_fields_map.py)
 # bed-drift reads checkpoints with the dragdem module: the build's, as Python.Module uses it.
 add_test(NAME Tools.BedDrift COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_bed_drift.py)
 set_tests_properties(Tools.BedDrift PROPERTIES ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
