@@ -52,6 +52,33 @@ std::filesystem::path temporary_name(const std::filesystem::path& path) {
   return directory_of(path) / name;
 }
 
+// A new, empty file under `path`, never an existing inode: it is created
+// beside the target (O_EXCL) and renamed over it, so a symbolic or hard link
+// already in the target's place is replaced, not written through (a link
+// planted in a run directory cannot make a run overwrite its target).
+int open_fresh_file(const std::filesystem::path& path) {
+  if (path.empty() || path.filename().empty())
+    throw Error(fmt::format("cannot open '{}' for writing: not a file name", path.string()));
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const std::filesystem::path tmp = temporary_name(path);
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && errno == EEXIST) continue;
+    if (fd < 0) {
+      const int err = errno;
+      throw Error(fmt::format("cannot open '{}' for writing: {}", path.string(), errno_text(err)));
+    }
+    if (::rename(tmp.c_str(), path.c_str()) != 0) {
+      const int err = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw Error(fmt::format("cannot open '{}' for writing: {}", path.string(), errno_text(err)));
+    }
+    return fd;
+  }
+  throw Error(fmt::format("cannot open '{}' for writing: no free temporary file name in '{}'", path.string(),
+                          directory_of(path).string()));
+}
+
 }  // namespace
 
 void require_writable_directory(const std::filesystem::path& file) {
@@ -61,6 +88,25 @@ void require_writable_directory(const std::filesystem::path& file) {
   if (ec) throw Error(fmt::format("cannot create the directory '{}' for '{}': {}", dir.string(), file.string(), ec.message()));
   if (::access(dir.c_str(), W_OK | X_OK) != 0)
     throw Error(fmt::format("cannot write into '{}' (for '{}'): {}", dir.string(), file.string(), std::strerror(errno)));
+}
+
+void make_output_subdirectory(const std::filesystem::path& dir) {
+  std::error_code ec;
+  const auto st = std::filesystem::symlink_status(dir, ec);
+  if (std::filesystem::is_symlink(st)) {
+    // Replace the link, as a file's link is replaced: never write through it.
+    if (::unlink(dir.c_str()) != 0) {
+      const int err = errno;
+      throw Error(fmt::format("cannot replace the symbolic link '{}' by a directory: {}", dir.string(), errno_text(err)));
+    }
+  } else if (std::filesystem::exists(st) && !std::filesystem::is_directory(st)) {
+    throw Error(fmt::format("cannot make the directory '{}': a file of that name is in the way", dir.string()));
+  }
+  if (dir.has_parent_path()) std::filesystem::create_directories(dir.parent_path(), ec);
+  if (::mkdir(dir.c_str(), 0777) != 0 && errno != EEXIST) {
+    const int err = errno;
+    throw Error(fmt::format("cannot make the directory '{}': {}", dir.string(), errno_text(err)));
+  }
 }
 
 void write_file_atomically(const std::filesystem::path& path, std::string_view bytes) {
@@ -90,9 +136,11 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view b
                             path.string(), what, errno_text(err)));
   };
 
-  // Keep the permissions of the file we replace.
+  // Keep the permissions of the file we replace: lstat, so that a symbolic
+  // link in the target's place lends nothing of what it points at (the
+  // rename replaces the link itself, never its target).
   struct stat old {};
-  if (::stat(path.c_str(), &old) == 0 && S_ISREG(old.st_mode)) {
+  if (::lstat(path.c_str(), &old) == 0 && S_ISREG(old.st_mode)) {
     if (::fchmod(fd, old.st_mode & 07777) != 0) fail("fchmod", errno);
   }
   if (const int err = write_all(fd, bytes.data(), bytes.size()); err != 0) fail("write", err);
@@ -247,11 +295,7 @@ std::string gz_error_text(gzFile gz) {
 
 OutputFile::OutputFile(std::filesystem::path path, Compression compression)
     : path_(std::move(path)), compression_(compression) {
-  const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (fd < 0) {
-    const int err = errno;
-    throw Error(fmt::format("cannot open '{}' for writing: {}", path_.string(), errno_text(err)));
-  }
+  const int fd = open_fresh_file(path_);
   if (compression_ == Compression::none) {
     fd_ = fd;
   } else {

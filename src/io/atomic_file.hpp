@@ -27,6 +27,12 @@ namespace dragdem::io {
 // and leaves the previous target untouched.
 void write_file_atomically(const std::filesystem::path& path, std::string_view bytes);
 
+// Makes `dir`, a directory of outputs inside an output directory (vtk/,
+// snapshots/), as a real directory: a symbolic link in its place is removed
+// (its target is left alone), so nothing is written through it. Throws Error
+// naming the directory when a file is in the way or it cannot be made.
+void make_output_subdirectory(const std::filesystem::path& dir);
+
 // Makes the directory that `file` will be written into (its parent; "." when
 // it has none) and checks that it can be written, so that a long computation
 // whose result goes there fails before it starts, not after. Throws Error
@@ -51,8 +57,9 @@ std::string read_text_file(const std::filesystem::path& path);
 // True when the name ends in ".gz".
 bool has_gz_extension(const std::filesystem::path& path);
 
-// A buffered output file that reports every failure. Opening truncates an
-// existing file. write() buffers; flush() hands the buffer to the operating
+// A buffered output file that reports every failure. Opening replaces an
+// existing file by a new one (created beside it and renamed over it): a
+// symbolic or hard link in its place is replaced, its target never written. write() buffers; flush() hands the buffer to the operating
 // system (for gzip: a Z_SYNC_FLUSH, so that everything written so far can
 // be decompressed); close() flushes and closes, and throws if anything went
 // wrong. The destructor closes too but cannot report errors: call close().

@@ -488,13 +488,21 @@ std::vector<Written> snapshot(const SnapshotRequest& req) {
     if (!std::isfinite(t)) throw Error(fmt::format("--time {}: expected a finite time", t));
   const RunInfo run = read_run(req.run_dir);
   const fs::path out = req.out ? *req.out : req.run_dir / "snapshots";
+  // The run's own snapshots/ is made a real directory (a link planted there
+  // is replaced); a directory the user names with -o is theirs to point anywhere.
+  const auto make_out = [&] {
+    if (req.out)
+      fs::create_directories(out);
+    else
+      io::make_output_subdirectory(out);
+  };
   std::vector<Written> written;
   if (req.options.forces && !req.times.empty())
     throw Error("--forces draws the final state's force chains; it cannot be combined with --time");
   if (req.times.empty()) {
     Frame f = frame_from_checkpoint(run);
     if (req.options.forces) add_force_chains(f, run);
-    fs::create_directories(out);
+    make_out();
     written.push_back(render_one(f, req.options, out / "final.png"));
     return written;
   }
@@ -505,7 +513,7 @@ std::vector<Written> snapshot(const SnapshotRequest& req) {
   const auto frames = io::read_dump_frames(dump);
   std::vector<std::size_t> picks;
   for (double t : req.times) picks.push_back(nearest_frame(run, frames, t, dump));
-  fs::create_directories(out);
+  make_out();
   for (std::size_t k = 0; k < picks.size(); ++k)
     written.push_back(render_one(frame_from_dump(run, frames[picks[k]], dump), req.options,
                                  out / snapshot_name(req.times[k])));

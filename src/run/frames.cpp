@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "body/shapes.hpp"
+#include "io/atomic_file.hpp"
 #include "io/vtk.hpp"
 #include "observe/contact_forces.hpp"
 #include "run/engine_setup.hpp"
@@ -78,7 +79,7 @@ std::string frame_name(const char* part, std::size_t n) { return fmt::format("vt
 
 VtkFrames::VtkFrames(fs::path run_dir, std::int64_t every, double dt, std::size_t frames_before)
     : dir_(std::move(run_dir)), every_(every), dt_(dt), frames_(frames_before) {
-  fs::create_directories(dir_ / "vtk");
+  io::make_output_subdirectory(dir_ / "vtk");  // a link planted there is replaced, not written through
 }
 
 void VtkFrames::write(const engine::Engine& e, const observe::IntruderProbe& probe) {

@@ -4,3 +4,5 @@ dragdem_test(test_run_reliability SOURCES test_run_reliability.cpp LIBS dragdem_
 add_dependencies(test_run_reliability dragdem_cli)
 dragdem_test(test_numeric_keys SOURCES test_numeric_keys.cpp LIBS dragdem_io)
 add_dependencies(test_numeric_keys dragdem_cli)
+dragdem_test(test_outputs SOURCES test_outputs.cpp LIBS dragdem_io)
+add_dependencies(test_outputs dragdem_cli)

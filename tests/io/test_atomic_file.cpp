@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "core/error.hpp"
@@ -220,6 +221,60 @@ TEST_F(AtomicFile, OutputFileReportsUnwritablePath) {
   spit(dir / "f", "x");
   EXPECT_THROW(OutputFile(dir / "f" / "g", OutputFile::Compression::none), Error);
   EXPECT_THROW(OutputFile(dir / "f" / "g.gz", OutputFile::Compression::gzip), Error);
+}
+
+// The class of issue 34's defect 2: a link already in an output's place
+// (planted in a run directory) must be replaced, never written through.
+// Every way the io layer writes a file is tried against a symbolic link and
+// a hard link to a victim; the victim keeps its bytes and its mode.
+TEST_F(AtomicFile, NoWriterWritesThroughALinkInItsPlace) {
+  const auto victim = dir / "victim.txt";
+  const std::vector<std::pair<std::string, std::function<void(const std::filesystem::path&)>>> writers = {
+      {"write_file_atomically", [](const auto& p) { write_file_atomically(p, "new\n"); }},
+      {"OutputFile", [](const auto& p) {
+         OutputFile f(p, OutputFile::Compression::none);
+         f.write("new\n");
+         f.close();
+       }},
+      {"OutputFile gzip", [](const auto& p) {
+         OutputFile f(p, OutputFile::Compression::gzip);
+         f.write("new\n");
+         f.close();
+       }},
+  };
+  for (const auto& [what, write] : writers) {
+    for (const bool hard : {false, true}) {
+      SCOPED_TRACE(what + (hard ? " over a hard link" : " over a symbolic link"));
+      spit(victim, "precious\n");
+      ::chmod(victim.c_str(), 0600);
+      const auto link = dir / "output.txt";
+      std::filesystem::remove(link);
+      if (hard)
+        std::filesystem::create_hard_link(victim, link);
+      else
+        std::filesystem::create_symlink(victim, link);
+      write(link);
+      EXPECT_EQ(read_file(victim), "precious\n");
+      EXPECT_FALSE(std::filesystem::is_symlink(link));
+      EXPECT_EQ(read_text_file(link), "new\n");
+      struct stat st {};
+      ASSERT_EQ(::stat(victim.c_str(), &st), 0);
+      EXPECT_EQ(st.st_mode & 0777, 0600u);
+      EXPECT_EQ(st.st_nlink, 1u);
+    }
+  }
+  // A directory of outputs: a link in its place becomes a real directory.
+  std::filesystem::create_directory(dir / "elsewhere");
+  std::filesystem::create_directory_symlink(dir / "elsewhere", dir / "vtk");
+  make_output_subdirectory(dir / "vtk");
+  EXPECT_FALSE(std::filesystem::is_symlink(dir / "vtk"));
+  EXPECT_TRUE(std::filesystem::is_directory(dir / "vtk"));
+  write_file_atomically(dir / "vtk" / "frame.vtu", "x");
+  EXPECT_TRUE(std::filesystem::is_empty(dir / "elsewhere"));
+  make_output_subdirectory(dir / "vtk");  // an existing directory stays
+  EXPECT_TRUE(std::filesystem::exists(dir / "vtk" / "frame.vtu"));
+  spit(dir / "plain", "x");
+  EXPECT_THROW(make_output_subdirectory(dir / "plain"), Error);
 }
 
 TEST(ParseNumbers, StrictWholeField) {

@@ -1,0 +1,121 @@
+// What the writing commands may write (issue 34's first classes): never
+// through a link planted in an output's place, never onto their own input,
+// an existing output only with --force (which empties what it replaces), and
+// one run in a directory at a time.
+//
+// Each test runs the real `dragdem` binary in a fresh temporary directory.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "../support/command.hpp"
+#include "../support/temp_dir.hpp"
+#include "../support/text.hpp"
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+namespace {
+
+using Result = dragdem::testing::CommandResult;
+using dragdem::testing::slurp;
+
+// 60 grains in a 12 d box, a 0.2 d drag: well under a second. Every frame
+// output is on, so that every file a run can write is written.
+const char* kTiny = R"([run]
+name = "tiny"
+threads = 1
+[bed]
+width = 12
+grains = 60
+settle_max_time = 2
+allow_unsettled = true
+cache = ""
+[intruder]
+shape = "S3"
+length_x = 2
+length_y = 2
+depth = 2
+travel = 0.2
+[output]
+progress_every = 0
+dump_every = 200
+vtk_every = 400
+contacts_every = 400
+)";
+
+class Outputs : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = dragdem::testing::make_temp_dir("outputs");
+    work = root_ / "work";
+    fs::create_directory(work);
+    put("tiny.toml", kTiny);
+  }
+  void TearDown() override { dragdem::testing::finish_temp_dir(root_, HasFailure()); }
+
+  Result cli(const std::vector<std::string>& args) const {
+    return dragdem::testing::run_in(work, DRAGDEM_CLI, args, root_ / "output.txt", 300);
+  }
+  fs::path put(const std::string& name, const std::string& bytes) const {
+    EXPECT_TRUE(dragdem::testing::spit(work / name, bytes)) << name;
+    return work / name;
+  }
+  // A file outside the run directory that a planted link points at.
+  fs::path victim(const std::string& name) const {
+    fs::create_directories(root_ / "victims");
+    const fs::path p = root_ / "victims" / name;
+    EXPECT_TRUE(dragdem::testing::spit(p, "precious " + name + "\n"));
+    return p;
+  }
+  bool intact(const fs::path& v) const { return slurp(v) == "precious " + v.filename().string() + "\n"; }
+
+  fs::path work;
+
+ private:
+  fs::path root_;
+};
+
+// Defect 2: every file a run writes, and its vtk/ and snapshots/
+// directories, planted as links to files outside: none is written through.
+TEST_F(Outputs, NoOutputIsWrittenThroughALinkPlantedInItsPlace) {
+  const std::vector<std::string> files = {"config.toml", "series.csv", "series.csv.gz", "profile_theta.csv",
+                                          "dump.lammpstrj", "contacts.dump", "frames.pvd", "summary.json",
+                                          "final.ckpt"};
+  fs::create_directories(work / "x");
+  std::map<std::string, fs::path> victims;
+  for (const auto& f : files) fs::create_symlink(victims[f] = victim(f), work / "x" / f);
+  const fs::path elsewhere = work.parent_path() / "victims" / "dir";
+  fs::create_directories(elsewhere);
+  fs::create_directory_symlink(elsewhere, work / "x" / "vtk");
+  fs::create_directory_symlink(elsewhere, work / "x" / "snapshots");
+  // summary.json and final.ckpt are there (as links): the run is replaced only with --force.
+  const auto r = cli({"run", "tiny.toml", "-o", "x", "-q", "--force"});
+  ASSERT_EQ(r.code, 0) << r;
+  const auto s = cli({"snapshot", "x"});
+  ASSERT_EQ(s.code, 0) << s;
+  for (const auto& [f, v] : victims) EXPECT_TRUE(intact(v)) << f << " was written through its link";
+  EXPECT_TRUE(fs::is_empty(elsewhere)) << "vtk/ or snapshots/ was written through its link";
+  for (const auto& f : {"series.csv", "dump.lammpstrj", "contacts.dump", "frames.pvd", "summary.json", "final.ckpt"})
+    EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(work / "x" / f))) << f;
+  EXPECT_TRUE(fs::is_directory(fs::symlink_status(work / "x" / "vtk")));
+  EXPECT_TRUE(fs::exists(work / "x" / "snapshots" / "final.png"));
+}
+
+// A directory with no finished run in it needs no --force; its planted
+// link is replaced all the same.
+TEST_F(Outputs, AFreshRunReplacesALinkWithoutForce) {
+  fs::create_directories(work / "y");
+  const fs::path v = victim("series.csv");
+  fs::create_symlink(v, work / "y" / "series.csv");
+  const auto r = cli({"run", "tiny.toml", "-o", "y", "-q"});
+  ASSERT_EQ(r.code, 0) << r;
+  EXPECT_TRUE(intact(v));
+  EXPECT_THAT(slurp(work / "y" / "series.csv"), HasSubstr("t,x,F_D"));
+}
+
+}  // namespace
