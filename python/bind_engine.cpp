@@ -12,6 +12,7 @@
 
 #include "bindings.hpp"
 #include "core/error.hpp"
+#include "io/output_guard.hpp"
 #include "config/time_step.hpp"
 #include "observe/intruder_probe.hpp"
 #include "run/bed.hpp"
@@ -157,7 +158,8 @@ py::array_t<std::uint32_t> intruder_contacts(const PyEngine& pe) {
   return py::array_t<std::uint32_t>(static_cast<py::ssize_t>(ids.size()), ids.data());
 }
 
-void save(const PyEngine& pe, const std::filesystem::path& file) {
+void save(const PyEngine& pe, const std::filesystem::path& file, bool force) {
+  io::check_output(file, {}, force, "force=True");  // the command line's rule for every file it writes
   auto meta = pe.meta;
   meta["engine_step0"] = pe.step0;
   io::write_checkpoint(file, run::checkpoint_of(*pe.e, std::move(meta)));
@@ -210,9 +212,9 @@ arrays (no copy), valid while the engine lives, indexed by storage slot.)");
            "on Ctrl-C (after a whole step).")
       .def("set_intruder_velocity", [](PyEngine& pe, double vx, double vy) { pe.e->set_intruder_velocity(vx, vy); },
            py::arg("vx"), py::arg("vy") = 0.0, "Moves the intruder at (vx, vy) from its current position on.")
-      .def("save_checkpoint", &save, py::arg("path"),
+      .def("save_checkpoint", &save, py::arg("path"), py::arg("force") = false,
            "Writes the state as a checkpoint (atomically), meta.kind = 'engine': Engine.from_checkpoint continues "
-           "it exactly, and `dragdem run --bed` accepts it.")
+           "it exactly, and `dragdem run --bed` accepts it. An existing file is replaced only with force=True.")
       .def("intruder_force", &intruder_force,
            "The force on the intruder at this step, as a run samples it into series.csv: dict t (since the drag "
            "began), x (centre, unwrapped), F_D (= -F_x), F_L, torque, N (grains touching).")

@@ -22,6 +22,7 @@
 #include "fmt/format.h"
 #include "fmt/ranges.h"
 #include "io/checkpoint.hpp"
+#include "io/output_guard.hpp"
 #include "campaign/estimate.hpp"
 #include "campaign/reuse.hpp"
 #include "campaign/slurm.hpp"
@@ -156,11 +157,13 @@ struct PrepareCommand {
   CLI::App* app = nullptr;
   Common opts;
   std::string out;
+  bool force = false;
 
   void add(CLI::App& parent) {
     app = parent.add_subcommand("prepare", "pour and settle a bed around the intruder and save it as a checkpoint");
     add_common(app, opts);
     app->add_option("-o,--output", out, "bed checkpoint to write (default: the bed cache, bed.cache)");
+    app->add_flag("--force", force, "replace the file -o names if it exists (refused without it)");
   }
 
   int act() const {
@@ -168,6 +171,8 @@ struct PrepareCommand {
     fs::path file = out.empty() ? fs::path(cfg.bed.cache.empty() ? "." : cfg.bed.cache) /
                                       fmt::format("bed-{}.ckpt", run::bed_key(cfg))
                                 : fs::path(out);
+    // The cache's own entry is the cache's to replace; a file the user names is theirs.
+    if (!out.empty()) io::check_output(file, {opts.config, cfg.bed.file}, force, "--force");
     io::require_writable_directory(file);  // before the pour, which may take minutes
     run::PrepareOptions po;
     po.quiet = opts.quiet;
@@ -182,7 +187,7 @@ struct ImportCommand {
   CLI::App* app = nullptr;
   std::string file, out;
   std::vector<int> grain_types, wall_types, intruder_types;
-  bool quiet = false;
+  bool quiet = false, force = false;
 
   void add(CLI::App& parent) {
     app = parent.add_subcommand("import", "turn a LAMMPS data file (atom_style sphere, 2D) into a bed checkpoint");
@@ -192,9 +197,11 @@ struct ImportCommand {
     app->add_option("--wall-types", wall_types, "atom types that are fixed wall disks");
     app->add_option("--intruder-types", intruder_types, "atom types that are the intruder's surface disks")->required();
     app->add_flag("-q,--quiet", quiet, "no messages");
+    app->add_flag("--force", force, "replace the checkpoint -o names if it exists (refused without it)");
   }
 
   int act() const {
+    io::check_output(out, {file}, force, "--force");
     const auto ck = run::import_bed(file, {grain_types, wall_types, intruder_types}, quiet);
     io::write_checkpoint(out, ck);
     fmt::print("bed written to {}\n", out);
@@ -337,6 +344,7 @@ struct ExportCommand {
   Common opts;
   std::string bed, out;
   std::int64_t steps = -1;
+  bool force = false;
 
   void add(CLI::App& parent) {
     app = parent.add_subcommand("export-lammps", "write a LAMMPS data file and input script that run the same drag "
@@ -346,10 +354,18 @@ struct ExportCommand {
         ->check(CLI::ExistingFile);
     app->add_option("-o,--output", out, "directory for bed.data and in.drag")->required();
     app->add_option("--steps", steps, "steps of the LAMMPS run (default: the whole travel)");
+    app->add_flag("--force", force, "replace bed.data, bed.mass and in.drag if the directory has them (refused "
+                                    "without it)");
   }
 
   int act() const {
     const auto cfg = load(opts);
+    // Refused before a bed is poured, which may take minutes.
+    if (cfg.intruder.surface == body::SurfaceKind::Exact)
+      throw Error("export-lammps: intruder.surface = \"exact\": LAMMPS's granular pair styles cannot represent an "
+                  "exact surface; export a configuration with intruder.surface = \"particles\"");
+    for (const char* name : {"bed.data", "bed.mass", "in.drag"})
+      io::check_output(fs::path(out) / name, {opts.config, bed, cfg.bed.file}, force, "--force");
     run::RunOptions o;
     if (!bed.empty()) o.bed = bed;
     o.quiet = opts.quiet;

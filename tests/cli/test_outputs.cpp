@@ -118,4 +118,55 @@ TEST_F(Outputs, AFreshRunReplacesALinkWithoutForce) {
   EXPECT_THAT(slurp(work / "y" / "series.csv"), HasSubstr("t,x,F_D"));
 }
 
+
+// Defect 4, for every command that writes a file of the user's naming: onto
+// its own input it is refused even with --force (the input keeps its
+// bytes); onto another existing file it is refused without --force and done
+// with it.
+TEST_F(Outputs, NoCommandWritesOntoItsInputOrAnExistingFileWithoutForce) {
+  // A LAMMPS data file to import: the tiny bed, exported.
+  ASSERT_EQ(cli({"export-lammps", "tiny.toml", "-q", "-o", "exported"}).code, 0);
+  fs::create_directories(work / "e");
+  fs::copy_file(work / "tiny.toml", work / "e" / "in.drag");  // a configuration where export writes its script
+  struct Writer {
+    std::string what;
+    std::vector<std::string> args;  // without -o
+    std::string input;              // the input file
+    std::string onto_input;         // the -o that writes onto it
+    std::string output;             // the -o of a fresh output
+    std::string file;               // the file that output writes
+  };
+  const std::vector<Writer> writers = {
+      {"prepare", {"prepare", "tiny.toml", "-q"}, "tiny.toml", "tiny.toml", "bed.ckpt", "bed.ckpt"},
+      {"import",
+       {"import", "exported/bed.data", "--grain-types", "1", "--wall-types", "2", "--intruder-types", "3", "-q"},
+       "exported/bed.data", "exported/bed.data", "imported.ckpt", "imported.ckpt"},
+      {"export-lammps", {"export-lammps", "e/in.drag", "-q"}, "e/in.drag", "e", "lmp", "lmp/in.drag"},
+  };
+  for (const auto& w : writers) {
+    SCOPED_TRACE(w.what);
+    const std::string before = slurp(work / w.input);
+    auto args = w.args;
+    args.insert(args.end(), {"-o", w.onto_input, "--force"});
+    const auto onto = cli(args);
+    EXPECT_EQ(onto.code, 1) << onto;
+    EXPECT_THAT(onto.output, HasSubstr("is this command's input")) << onto;
+    EXPECT_EQ(slurp(work / w.input), before);
+    // An existing output: refused without --force (and kept), replaced with it.
+    fs::create_directories((work / w.file).parent_path());
+    EXPECT_TRUE(dragdem::testing::spit(work / w.file, "user's file\n"));
+    args = w.args;
+    args.insert(args.end(), {"-o", w.output});
+    const auto refused = cli(args);
+    EXPECT_EQ(refused.code, 1) << refused;
+    EXPECT_THAT(refused.output, HasSubstr("exists: refusing to replace it")) << refused;
+    EXPECT_THAT(refused.output, HasSubstr("--force")) << refused;
+    EXPECT_EQ(slurp(work / w.file), "user's file\n");
+    args.push_back("--force");
+    const auto forced = cli(args);
+    EXPECT_EQ(forced.code, 0) << forced;
+    EXPECT_NE(slurp(work / w.file), "user's file\n");
+  }
+}
+
 }  // namespace
