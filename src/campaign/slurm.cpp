@@ -37,12 +37,6 @@ Captured capture(const std::string& cmd) {
   return c;
 }
 
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 fs::path slurm_dir(const Campaign& cp) { return cp.output / "slurm"; }
 fs::path jobs_file(const Campaign& cp) { return slurm_dir(cp) / "jobs.tsv"; }
 
@@ -98,7 +92,7 @@ Opened open_and_collect(const Campaign& cp) {
 
 std::optional<std::string> sbatch(const fs::path& script, const std::string& dependency) {
   const std::string cmd = fmt::format("sbatch --parsable {}{}", dependency.empty() ? "" : "--dependency=" + dependency + " ",
-                                      quote(script.string()));
+                                      shell_quote(script.string()));
   const auto c = capture(cmd);
   if (c.code != 0) return std::nullopt;
   std::string id = c.out.substr(0, c.out.find_first_of(";\n"));
@@ -273,6 +267,7 @@ std::optional<std::map<std::string, std::string>> slurm_states(const Campaign& c
 
 int submit_slurm(const fs::path& campaign_file, const SlurmOptions& opt) {
   const auto cp = load_campaign(campaign_file);
+  check_script_values(cp, opt);  // before the database or a script is written
   const auto reusable = find_reusable(cp);  // before anything is written
   auto o = open_and_collect(cp);
   const auto slurm = slurm_states(cp);

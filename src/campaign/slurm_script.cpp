@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -26,12 +27,6 @@ int ladder_up(double seconds) {
   for (int m : kLadder)
     if (m * 60 >= seconds) return m * 60;
   return kLadder[std::size(kLadder) - 1] * 60;
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
 }
 
 int cpus_of(const Campaign& cp, const SlurmOptions& opt) {
@@ -120,6 +115,60 @@ std::string case_body(const SlurmOptions& opt) {
 
 }  // namespace
 
+namespace {
+
+bool is_control(char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }
+
+// The characters that would end a line, a word or a quoted string of the script.
+std::optional<char> unsafe_char(const std::string& value, bool spaces_allowed) {
+  for (char c : value)
+    if (is_control(c) || (!spaces_allowed && c == ' ') || c == '\'' || c == '"' || c == '`' || c == '\\')
+      return c;
+  return std::nullopt;
+}
+
+std::string shown(char c) {
+  return is_control(c) ? fmt::format("the control character 0x{:02x}", static_cast<unsigned char>(c))
+                       : c == ' ' ? std::string("a space") : fmt::format("the quote {}", c);
+}
+
+}  // namespace
+
+void check_script_word(const std::string& value, const std::string& what) {
+  if (const auto c = unsafe_char(value, false))
+    throw Error(fmt::format("{} {:?}: contains {}, which a Slurm script cannot hold safely (an #SBATCH line would end "
+                            "or split there); nothing was written or submitted",
+                            what, value, shown(*c)));
+}
+
+void check_script_values(const Campaign& cp, const SlurmOptions& opt) {
+  check_script_word(opt.partition, "--partition");
+  check_script_word(opt.account, "--account");
+  if (const auto c = unsafe_char(opt.extra, true))
+    throw Error(fmt::format("--extra {:?}: contains {}, which a Slurm script cannot hold safely; give sbatch options "
+                            "separated by spaces, without quotes; nothing was written or submitted",
+                            opt.extra, shown(*c)));
+  check_script_word(cp.name, fmt::format("{}: campaign.name", cp.file.string()));
+  check_script_word((cp.output / "slurm" / "logs").string(), fmt::format("{}: the output directory", cp.file.string()));
+  // The rest is single-quoted in the script; a control character would still end its comment line.
+  for (const auto& [value, what] : {std::pair{opt.program.string(), std::string("the dragdem program")},
+                                    std::pair{fs::absolute(cp.file).string(), std::string("the campaign file")}})
+    for (char c : value)
+      if (is_control(c))
+        throw Error(fmt::format("{} {:?}: contains {}, which a Slurm script cannot hold safely", what, value, shown(c)));
+  for (const auto& c : cp.cases)
+    for (char ch : c.dir + c.bed_file)
+      if (is_control(ch))
+        throw Error(fmt::format("{}: case {:?}: its directory or bed contains {}, which a Slurm script cannot hold "
+                                "safely", cp.file.string(), c.dir, shown(ch)));
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
 int parse_slurm_time(const std::string& text, const std::string& what) {
   static const std::regex re(R"(^(?:(\d+)-)?(\d+)(?::(\d+))?(?::(\d+))?$)");
   std::smatch m;
@@ -158,6 +207,7 @@ int case_time_limit(const Case& c, const SlurmOptions& opt, int cpus) {
 
 SlurmPlan plan_slurm(const Campaign& cp, const std::vector<std::size_t>& cases, const SlurmOptions& opt,
                      const fs::path& dir, const std::string& stamp) {
+  check_script_values(cp, opt);
   const int cpus = cpus_of(cp, opt);
   SlurmPlan plan;
   // Beds: each missing one once, its limit from the longest pour among them.

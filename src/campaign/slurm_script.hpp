@@ -51,6 +51,16 @@ struct SlurmPlan {
   std::vector<ArrayJob> cases;   // shortest limit first
 };
 
+// Every value that reaches a script (issue 34, defect 3): those on #SBATCH
+// lines (--partition, --account, each word of --extra, campaign.name, the
+// log directory) may hold no control character, space or quote, the rest
+// (paths, single-quoted) no control character. Throws Error naming the option
+// or key; called before anything is written or submitted.
+void check_script_values(const Campaign& cp, const SlurmOptions& opt);
+void check_script_word(const std::string& value, const std::string& what);
+// `s` in single quotes for a POSIX shell.
+std::string shell_quote(const std::string& s);
+
 // Slurm's time formats: "M", "M:S", "H:M:S", "D-H", "D-H:M", "D-H:M:S".
 // Throws Error naming `what` (e.g. "--time") on anything else or on zero.
 int parse_slurm_time(const std::string& text, const std::string& what);

@@ -78,6 +78,58 @@ TEST(SlurmTime, ParsesSlurmsFormatsAndRefusesOthersNamingTheOption) {
   }
 }
 
+// Issue 34, defect 3: every value that reaches a script. A newline, a
+// space or a quote in an #SBATCH value is refused naming its option (before
+// the database or any script is written); the paths that are quoted keep a
+// quote harmless and refuse only control characters.
+TEST_F(Slurm, NoValueCanEndALineOrAQuoteOfTheScript) {
+  const auto cp = smoke();
+  std::vector<std::size_t> all(cp.cases.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  const std::vector<std::string> bad = {"long\ntouch /tmp/PWNED", "a b", "it's", "x\"y", "back`tick`", "tab\tx",
+                                        "cr\rx", "back\\slash", std::string("nul\0x", 5)};
+  struct Field {
+    const char* option;
+    std::string SlurmOptions::*member;
+  };
+  for (const Field f : {Field{"--partition", &SlurmOptions::partition}, Field{"--account", &SlurmOptions::account},
+                        Field{"--extra", &SlurmOptions::extra}}) {
+    for (const auto& value : bad) {
+      if (std::string(f.option) == "--extra" && value == "a b") continue;  // words of --extra are spaced
+      SCOPED_TRACE(std::string(f.option) + " " + value);
+      SlurmOptions o;
+      o.program = kCli;
+      o.dry_run = true;
+      o.*(f.member) = value;
+      try {
+        plan_slurm(cp, all, o, dir / "scripts", "stamp");
+        ADD_FAILURE() << "accepted";
+      } catch (const Error& e) {
+        EXPECT_THAT(e.what(), HasSubstr(f.option));
+      }
+      EXPECT_THROW(submit_slurm(smoke_file(), o), Error);
+      EXPECT_FALSE(fs::exists(dir / "out")) << "something was written before the refusal";
+    }
+  }
+  // A campaign name that would end the #SBATCH --job-name line.
+  Campaign named = cp;
+  named.name = "smoke\n#SBATCH --uid=0";
+  SlurmOptions o;
+  o.program = kCli;
+  EXPECT_THROW(plan_slurm(named, all, o, dir / "scripts", "stamp"), Error);
+  // Quoted values: a quote in the program's path stays inside its quotes.
+  o.program = "/opt/it's here/dragdem";
+  o.partition = "long";
+  o.extra = "--qos=long --mem 4G";
+  const auto plan = plan_slurm(cp, all, o, dir / "scripts", "stamp");
+  ASSERT_FALSE(plan.cases.empty());
+  EXPECT_THAT(plan.cases[0].text, HasSubstr("DRAGDEM='/opt/it'\\''s here/dragdem'\n"));
+  for (const auto& line : {"#SBATCH --partition=long\n", "#SBATCH --qos=long\n", "#SBATCH --mem 4G\n"})
+    EXPECT_THAT(plan.cases[0].text, HasSubstr(line));
+  o.program = "/opt/new\nline/dragdem";
+  EXPECT_THROW(plan_slurm(cp, all, o, dir / "scripts", "stamp"), Error);
+}
+
 TEST_F(Slurm, TimeLimitsComeFromTheCostModelWithTheMarginAndAreCapped) {
   const auto cp = smoke();
   SlurmOptions opt;
