@@ -25,6 +25,7 @@
 #include "run/engine_setup.hpp"
 #include "run/frames.hpp"
 #include "run/progress.hpp"
+#include "run/run_dir.hpp"
 #include "run/run_length.hpp"
 #include "run/stop.hpp"
 
@@ -213,18 +214,6 @@ Drag start_fresh(config::Config c, const RunOptions& opt) {
   d.length = run_length(c.intruder, d.ts.dt, d.ts.steps_per_sample, d.rec.stats_bin);
   open_outputs(d, 0);
   return d;
-}
-
-// A finished or interrupted run is not replaced without --force.
-void refuse_to_overwrite(const fs::path& dir) {
-  if (fs::exists(dir / "checkpoint.ckpt"))
-    throw Error(fmt::format("{} holds an interrupted run (checkpoint.ckpt): continue it with dragdem run --resume {}, "
-                            "or pass --force to start again there",
-                            dir.string(), dir.string()));
-  if (fs::exists(dir / "summary.json") || fs::exists(dir / "final.ckpt"))
-    throw Error(fmt::format("{} holds a run already (summary.json, final.ckpt): refusing to replace it; choose another "
-                            "-o or run.output, remove it, or pass --force",
-                            dir.string()));
 }
 
 // Why there is nothing to resume, and what to do instead.
@@ -474,7 +463,10 @@ json summarize(Drag& d, StopReason outcome, const std::string& failure, double w
 
 nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
   Drag d;
+  // Held to the end: one run writes a directory at a time (issue 34, defect 5).
+  std::optional<RunDirLock> lock;
   if (opt.resume) {
+    lock.emplace(*opt.resume);
     d = start_resume(*opt.resume, opt);
   } else {
     config::Config c = c0;
@@ -484,11 +476,17 @@ nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
       throw Error(fmt::format("{}: intruder.velocity = {}: a drag run needs a velocity > 0", c.source,
                               c.intruder.velocity));
     if (opt.bed) c.bed.file = opt.bed->string();
-    if (!opt.force) refuse_to_overwrite(c.run.output);
     check_run_length(c, config::choose_time_step(c, c.intruder.velocity + c.time.impact_margin));
+    lock.emplace(c.run.output);
+    if (!opt.force) refuse_to_overwrite(c.run.output);
+    // --force empties what it replaces: nothing of the old run is read as this one's.
+    else if (const int n = clear_run(c.run.output, {c.bed.file}); n > 0)
+      say(opt.quiet, fmt::format("[run] --force: removed {} file{} of the run in {}", n, n == 1 ? "" : "s",
+                                 c.run.output));
     set_threads(c.run.threads);
     d = start_fresh(c, opt);
   }
+  lock->started();
   set_threads(d.c.run.threads);
   d.grains = d.e->particles().count(Role::Grain);
   say(opt.quiet, fmt::format("[run] {}: {} at v = {}, mu = {}, depth h = {:.2f}, travel {} d: {} steps of dt = {:.4g} "

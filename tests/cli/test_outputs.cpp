@@ -6,6 +6,9 @@
 // Each test runs the real `dragdem` binary in a fresh temporary directory.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <map>
@@ -167,6 +170,66 @@ TEST_F(Outputs, NoCommandWritesOntoItsInputOrAnExistingFileWithoutForce) {
     EXPECT_EQ(forced.code, 0) << forced;
     EXPECT_NE(slurp(work / w.file), "user's file\n");
   }
+}
+
+
+// Defect 6: --force empties what it replaces. A run with every frame output,
+// its snapshots and a long run's series.csv.gz, replaced by a run without
+// them: nothing of the old run is left to be read as the new one's, and a
+// file of the user's stays. A bed inside the directory it would remove is
+// refused, and nothing is removed.
+TEST_F(Outputs, ForceLeavesNothingOfTheRunItReplaces) {
+  ASSERT_EQ(cli({"run", "tiny.toml", "-o", "x", "-q"}).code, 0);
+  ASSERT_EQ(cli({"snapshot", "x"}).code, 0);
+  EXPECT_TRUE(dragdem::testing::spit(work / "x" / "series.csv.gz", "an older, longer run's series"));
+  EXPECT_TRUE(dragdem::testing::spit(work / "x" / "notes.txt", "mine\n"));
+  const auto refused = cli({"run", "tiny.toml", "-o", "x", "-q", "--force", "--bed", "x/final.ckpt"});
+  EXPECT_EQ(refused.code, 1) << refused;
+  EXPECT_THAT(refused.output, HasSubstr("which this run reads")) << refused;
+  EXPECT_TRUE(fs::exists(work / "x" / "final.ckpt"));
+  EXPECT_TRUE(fs::exists(work / "x" / "vtk"));
+  const auto r = cli({"run", "tiny.toml", "-o", "x", "-q", "--force", "--set", "output.dump_every=0", "--set",
+                      "output.vtk_every=0", "--set", "output.contacts_every=0"});
+  ASSERT_EQ(r.code, 0) << r;
+  for (const char* gone : {"series.csv.gz", "dump.lammpstrj", "contacts.dump", "frames.pvd", "vtk", "snapshots"})
+    EXPECT_FALSE(fs::exists(fs::symlink_status(work / "x" / gone))) << gone << " of the replaced run is still there";
+  for (const char* kept : {"series.csv", "summary.json", "final.ckpt", "config.toml", "notes.txt"})
+    EXPECT_TRUE(fs::exists(work / "x" / kept)) << kept;
+  EXPECT_EQ(slurp(work / "x" / "notes.txt"), "mine\n");
+}
+
+// Defect 5: while one run writes a directory, a second run and a resume of
+// it are refused, naming the directory; the first run's outputs are its own.
+TEST_F(Outputs, ASecondRunOnTheSameDirectoryIsRefusedWhileOneRuns) {
+  const std::string cmd = "cd " + dragdem::testing::quote(work.string()) + " && exec " + DRAGDEM_CLI +
+                          " run tiny.toml -o x -q --set intruder.travel=60 --set output.dump_every=0 --set "
+                          "output.vtk_every=0 --set output.contacts_every=0 >first.log 2>&1";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // config.toml is written once the bed is there and the drag begins.
+  for (int i = 0; i < 10000 && !fs::exists(work / "x" / "config.toml"); ++i) ::usleep(1000);
+  ASSERT_TRUE(fs::exists(work / "x" / "run.lock"));
+  const auto second = cli({"run", "tiny.toml", "-o", "x", "-q", "--force", "--set", "material.mu=0.5"});
+  const auto resume = cli({"run", "--resume", "x", "-q"});
+  int status = 0;
+  const bool first_still_running = ::waitpid(pid, &status, WNOHANG) == 0;
+  ::kill(pid, SIGINT);
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(first_still_running) << "the first run ended before the second was tried: make it longer";
+  for (const auto& r : {second, resume}) {
+    EXPECT_EQ(r.code, 1) << r;
+    EXPECT_THAT(r.output, HasSubstr("another dragdem run")) << r;
+    EXPECT_THAT(r.output, HasSubstr("x")) << r;
+  }
+  EXPECT_THAT(slurp(work / "x" / "config.toml"), HasSubstr("mu = 0.1"));
+  // Once it has stopped, its directory is free again: the resume goes on.
+  EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(work / "first.log");
+  const auto later = cli({"run", "--resume", "x", "-q"});
+  EXPECT_THAT(later.output, testing::Not(HasSubstr("another dragdem run"))) << later;
 }
 
 }  // namespace
