@@ -7,8 +7,12 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <cmath>
 #include <memory>
+#include <mutex>
 #include <optional>
+
+#include "fmt/format.h"
 
 #include "bindings.hpp"
 #include "core/error.hpp"
@@ -16,7 +20,9 @@
 #include "config/time_step.hpp"
 #include "observe/intruder_probe.hpp"
 #include "run/bed.hpp"
+#include "run/drag_run.hpp"
 #include "run/engine_setup.hpp"
+#include "run/stop.hpp"
 
 namespace py = pybind11;
 
@@ -29,7 +35,37 @@ struct PyEngine {
   nlohmann::json meta;
   std::optional<observe::IntruderProbe> probe;  // when the metadata describes the intruder
   std::int64_t step0 = 0;                       // the engine step the drag started at
+  mutable std::mutex busy;                      // held by the call using the engine (Call)
+  std::string failure;                          // the SimulationError that stopped it, if one did
 };
+
+// One call on an engine at a time (issue 34, defect 1): step() releases the
+// GIL, so another Python thread may call in meanwhile, and the engine's
+// neighbour list and arrays are not made for two. A call that finds the
+// engine busy waits for it with the GIL released, never holding it, so the
+// stepping thread can take the GIL back at its chunk boundaries. The array
+// views stay valid throughout (the arrays are permuted in place, never
+// reallocated); values read while another thread steps are mid-step.
+class Call {
+ public:
+  explicit Call(const PyEngine& pe) : lock_(pe.busy, std::defer_lock) {
+    if (lock_.try_lock()) return;
+    py::gil_scoped_release nogil;
+    lock_.lock();
+  }
+
+ private:
+  std::unique_lock<std::mutex> lock_;
+};
+
+// After a SimulationError the state is not physical (NaN, overlaps): stepping
+// or saving it would only spread it (issue 34, defect 14).
+void require_usable(const PyEngine& pe, const char* what) {
+  if (!pe.failure.empty())
+    throw Error(fmt::format("Engine.{}: this engine stopped with a simulation error and cannot go on: {}; start a new "
+                            "one (from a configuration or an earlier checkpoint)",
+                            what, pe.failure));
+}
 
 // origin names the state in messages about its metadata.
 void attach(PyEngine& pe, io::Checkpoint ck, double v, const std::string& origin) {
@@ -49,7 +85,18 @@ std::unique_ptr<PyEngine> from_config(const config::Config& c, std::optional<std
   pe->c = c;
   if (threads) pe->c.run.threads = *threads;
   std::string origin;
-  auto ck = run::obtain_bed(pe->c, bed, quiet, origin);
+  io::Checkpoint ck;
+  // The pour may take minutes: other threads run meanwhile, and Ctrl-C stops
+  // it as the command line's SIGINT does (issue 34, defect 18).
+  std::exception_ptr interrupt;
+  try {
+    py::gil_scoped_release nogil;
+    run::RunStop stop([&interrupt] { return keyboard_interrupt_pending(interrupt); });
+    ck = run::obtain_bed(pe->c, bed, quiet, origin);
+  } catch (const run::Interrupted& e) {
+    PyErr_SetString(PyExc_KeyboardInterrupt, e.what());
+    throw py::error_already_set();
+  }
   ck.dt = config::choose_time_step(pe->c, pe->c.intruder.velocity + pe->c.time.impact_margin).dt;
   attach(*pe, std::move(ck), pe->c.intruder.velocity, origin);
   pe->meta["kind"] = "engine";
@@ -83,15 +130,33 @@ std::unique_ptr<PyEngine> from_checkpoint(const std::filesystem::path& file, std
 // for Ctrl-C: KeyboardInterrupt then leaves the engine after a whole step.
 void advance(PyEngine& pe, std::int64_t n) {
   constexpr std::int64_t chunk = 256;
+  Call call(pe);
+  require_usable(pe, "step");
+  if (n < 0) throw Error(fmt::format("Engine.step: n = {}: expected a number of steps >= 0", n));
   for (std::int64_t done = 0; done < n;) {
     const std::int64_t k = std::min(chunk, n - done);
-    {
+    try {
       py::gil_scoped_release nogil;
       for (std::int64_t i = 0; i < k; ++i) pe.e->step();
+    } catch (const SimulationError& err) {
+      pe.failure = err.what();
+      throw;
     }
     done += k;
     if (PyErr_CheckSignals() != 0) throw py::error_already_set();
   }
+}
+
+void set_velocity(PyEngine& pe, double vx, double vy) {
+  Call call(pe);
+  require_usable(pe, "set_intruder_velocity");
+  // The bound of intruder.velocity, so that dt (chosen for the configuration's speed) stays meaningful.
+  for (const auto& [name, v] : {std::pair{"vx", vx}, std::pair{"vy", vy}})
+    if (!std::isfinite(v) || std::abs(v) > config::kMaxVelocity)
+      throw Error(fmt::format("Engine.set_intruder_velocity: {} = {}: expected a finite velocity of at most {} in "
+                              "magnitude",
+                              name, v, config::kMaxVelocity));
+  pe.e->set_intruder_velocity(vx, vy);
 }
 
 template <class T>
@@ -110,6 +175,7 @@ py::array role_view(const std::vector<Role>& v, py::handle owner) {
 }
 
 py::dict intruder_force(PyEngine& pe) {
+  Call call(pe);
   if (!pe.probe) throw Error("this engine's checkpoint describes no intruder (no 'intruder' in its metadata)");
   observe::ThetaHistogram h(1);
   const auto s = pe.probe->measure(*pe.e, h);
@@ -126,6 +192,7 @@ py::dict intruder_force(PyEngine& pe) {
 // The touching contacts, each pair once, by stable id (lo, hi), with the
 // tangential displacement (shear history) of lo relative to hi.
 py::dict contacts(const PyEngine& pe) {
+  Call call(pe);
   const auto saved = pe.e->contacts();
   py::array_t<std::uint32_t> a(static_cast<py::ssize_t>(saved.size())), b(static_cast<py::ssize_t>(saved.size()));
   py::array_t<double> sx(static_cast<py::ssize_t>(saved.size())), sy(static_cast<py::ssize_t>(saved.size()));
@@ -145,6 +212,7 @@ py::dict contacts(const PyEngine& pe) {
 
 // The ids of the grains touching the intruder, ascending.
 py::array_t<std::uint32_t> intruder_contacts(const PyEngine& pe) {
+  Call call(pe);
   const Particles& ps = pe.e->particles();
   std::vector<std::uint32_t> ids;
   auto role_of = [&](std::uint32_t id) { return ps.role[ps.index_of_id(id)]; };
@@ -159,6 +227,8 @@ py::array_t<std::uint32_t> intruder_contacts(const PyEngine& pe) {
 }
 
 void save(const PyEngine& pe, const std::filesystem::path& file, bool force) {
+  Call call(pe);
+  require_usable(pe, "save_checkpoint");
   io::check_output(file, {}, force, "force=True");  // the command line's rule for every file it writes
   auto meta = pe.meta;
   meta["engine_step0"] = pe.step0;
@@ -174,16 +244,28 @@ void bind_arrays(py::class_<PyEngine>& cls) {
       {"mass", &Particles::mass}};
   for (const auto& [name, member] : fields)
     cls.def_property_readonly(
-        name, [member](py::object self) { return view(self.cast<PyEngine&>().e->particles().*member, self); },
+        name, [member](py::object self) {
+          const auto& pe = self.cast<const PyEngine&>();
+          Call call(pe);
+          return view(pe.e->particles().*member, self);
+        },
         (std::string("Read-only float64 view of the engine's '") + name +
          "' array, one entry per disk in storage order (see id).")
             .c_str());
   cls.def_property_readonly(
-      "id", [](py::object self) { return view(self.cast<PyEngine&>().e->particles().id, self); },
+      "id", [](py::object self) {
+        const auto& pe = self.cast<const PyEngine&>();
+        Call call(pe);
+        return view(pe.e->particles().id, self);
+      },
       "Read-only uint32 view: the stable id of the disk in each storage slot (slots are re-sorted at neighbour "
       "builds; ids are not).");
   cls.def_property_readonly(
-      "role", [](py::object self) { return role_view(self.cast<PyEngine&>().e->particles().role, self); },
+      "role", [](py::object self) {
+        const auto& pe = self.cast<const PyEngine&>();
+        Call call(pe);
+        return role_view(pe.e->particles().role, self);
+      },
       "Read-only uint8 view of each slot's role: 0 grain, 1 wall disk, 2 intruder surface disk.");
 }
 
@@ -210,8 +292,9 @@ arrays (no copy), valid while the engine lives, indexed by storage slot.)");
       .def("step", &advance, py::arg("n") = 1,
            "Advances n steps (GIL released). Raises dragdem.SimulationError when a guard trips, KeyboardInterrupt "
            "on Ctrl-C (after a whole step).")
-      .def("set_intruder_velocity", [](PyEngine& pe, double vx, double vy) { pe.e->set_intruder_velocity(vx, vy); },
-           py::arg("vx"), py::arg("vy") = 0.0, "Moves the intruder at (vx, vy) from its current position on.")
+      .def("set_intruder_velocity", &set_velocity, py::arg("vx"), py::arg("vy") = 0.0,
+           "Moves the intruder at (vx, vy) from its current position on (finite, at most intruder.velocity's bound "
+           "in magnitude).")
       .def("save_checkpoint", &save, py::arg("path"), py::arg("force") = false,
            "Writes the state as a checkpoint (atomically), meta.kind = 'engine': Engine.from_checkpoint continues "
            "it exactly, and `dragdem run --bed` accepts it. An existing file is replaced only with force=True.")
@@ -222,20 +305,20 @@ arrays (no copy), valid while the engine lives, indexed by storage slot.)");
       .def("contacts", &contacts,
            "The touching contacts: dict of arrays id_a < id_b (uint32 stable ids) and shear_x, shear_y (the "
            "tangential history of id_a relative to id_b).")
-      .def("kinetic_energy", [](const PyEngine& pe) { return pe.e->kinetic_energy(); },
+      .def("kinetic_energy", [](const PyEngine& pe) { Call call(pe); return pe.e->kinetic_energy(); },
            "Translational plus rotational kinetic energy of the grains.")
-      .def_property_readonly("step_count", [](const PyEngine& pe) { return pe.e->step_count(); },
+      .def_property_readonly("step_count", [](const PyEngine& pe) { Call call(pe); return pe.e->step_count(); },
                              "The engine's step (its whole life, the bed's preparation included).")
-      .def_property_readonly("drag_steps", [](const PyEngine& pe) { return pe.e->step_count() - pe.step0; },
+      .def_property_readonly("drag_steps", [](const PyEngine& pe) { Call call(pe); return pe.e->step_count() - pe.step0; },
                              "Steps since the drag started (what summary.json calls steps).")
-      .def_property_readonly("time", [](const PyEngine& pe) { return pe.e->time(); }, "step_count * dt.")
-      .def_property_readonly("dt", [](const PyEngine& pe) { return pe.e->params().dt; }, "The time step.")
-      .def_property_readonly("box_width", [](const PyEngine& pe) { return pe.e->params().box_width; },
+      .def_property_readonly("time", [](const PyEngine& pe) { Call call(pe); return pe.e->time(); }, "step_count * dt.")
+      .def_property_readonly("dt", [](const PyEngine& pe) { Call call(pe); return pe.e->params().dt; }, "The time step.")
+      .def_property_readonly("box_width", [](const PyEngine& pe) { Call call(pe); return pe.e->params().box_width; },
                              "The periodic box width W: x in [0, W).")
-      .def_property_readonly("size", [](const PyEngine& pe) { return pe.e->particles().size(); },
+      .def_property_readonly("size", [](const PyEngine& pe) { Call call(pe); return pe.e->particles().size(); },
                              "Disks in the engine (grains, wall and intruder disks).")
-      .def_property_readonly("config", [](const PyEngine& pe) { return pe.c; }, "The configuration (a copy).")
-      .def_property_readonly("meta", [](const PyEngine& pe) { return to_python(pe.meta); },
+      .def_property_readonly("config", [](const PyEngine& pe) { Call call(pe); return pe.c; }, "The configuration (a copy).")
+      .def_property_readonly("meta", [](const PyEngine& pe) { Call call(pe); return to_python(pe.meta); },
                              "The checkpoint metadata (scene description) as a dict.");
   bind_arrays(cls);
 }

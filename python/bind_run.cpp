@@ -2,9 +2,10 @@
 // GIL released; RunOptions::on_progress is where Python gets it back, every
 // callback_every seconds, to call the user's progress callable and to look
 // for Ctrl-C. The run itself installs no signal handler: Python's SIGINT
-// handler stays, and a KeyboardInterrupt it raises becomes run::request_stop(),
-// after which the run writes its checkpoint and throws run::Interrupted,
-// exactly as the command line does on SIGINT.
+// handler stays, and a KeyboardInterrupt it raises (seen by the run's own
+// RunStop while a bed is poured, by the progress hook during the drag) stops
+// this run only, which then writes its checkpoint and throws run::Interrupted,
+// exactly as the command line does on SIGINT. Other runs in other threads go on.
 #include <exception>
 #include <optional>
 
@@ -35,9 +36,13 @@ struct ProgressBridge {
       if (PyErr_CheckSignals() != 0) throw py::error_already_set();
     } catch (...) {
       error = std::current_exception();
-      run::request_stop();
+      run::request_stop();  // this thread's run: its RunStop
     }
   }
+
+  // The RunStop's poll, between progress calls (the bed's pour has none):
+  // whether Ctrl-C came. Called without the GIL.
+  bool interrupted() { return keyboard_interrupt_pending(error); }
 };
 
 bool is_keyboard_interrupt(const std::exception_ptr& p) {
@@ -71,19 +76,14 @@ py::object run_drag(config::Config c, std::optional<std::filesystem::path> outpu
   ProgressBridge bridge{std::move(progress), nullptr};
   o.on_progress = [&bridge](const run::RunProgress& p) { bridge(p); };
   o.callback_every = callback_every;
-  run::clear_stop();
   nlohmann::json summary;
   try {
     py::gil_scoped_release nogil;
+    run::RunStop stop([&bridge] { return bridge.interrupted(); });
     summary = run::run_drag(c, o);
   } catch (const run::Interrupted& e) {
-    run::clear_stop();
     raise_interrupted(e, bridge.error);
-  } catch (...) {
-    run::clear_stop();
-    throw;
   }
-  run::clear_stop();
   // Ctrl-C (or the callable's exception) at the final call: the run is
   // complete on disk, but the caller asked to stop.
   if (bridge.error) std::rethrow_exception(bridge.error);

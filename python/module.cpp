@@ -6,10 +6,14 @@
 
 #include "bindings.hpp"
 #include "core/error.hpp"
+#include "run/stop.hpp"
 
 namespace py = pybind11;
 
 PYBIND11_MODULE(_core, m) {
+  // Python's own SIGINT handler stays (KeyboardInterrupt): a bed's
+  // preparation installs none of ours, and each run polls for it.
+  dragdem::run::leave_signals_to_host();
   m.doc() = "dragdem's C++ core: configurations, drag runs, engines and results (use the package dragdem).";
   // Registered base first: pybind11 tries the later (more derived) one first.
   auto& error = py::register_exception<dragdem::Error>(m, "Error");

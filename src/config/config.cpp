@@ -171,7 +171,7 @@ const std::vector<Field>& fields() {
     v.push_back(string("run", "output", {}, true, [](Config& c) -> std::string& { return c.run.output; }));
     v.push_back(integer<std::uint64_t>("run", "seed", 0, std::numeric_limits<std::int64_t>::max(),
                                        [](Config& c) -> std::uint64_t& { return c.run.seed; }));
-    v.push_back(integer<int>("run", "threads", 0, 1024, [](Config& c) -> int& { return c.run.threads; }));
+    v.push_back(integer<int>("run", "threads", 0, kMaxThreads, [](Config& c) -> int& { return c.run.threads; }));
     // [material]
     v.push_back(number("material", "kn", 0, kInf, true, [](Config& c) -> double& { return c.material.contact.kn; }));
     v.push_back(number("material", "kt", 0, kInf, true, [](Config& c) -> double& { return c.material.contact.kt; }));
@@ -224,7 +224,7 @@ const std::vector<Field>& fields() {
     v.push_back(number("intruder", "depth", 0, kInf, false, [](Config& c) -> double& { return c.intruder.depth; }));
     v.push_back(optional_number("intruder", "y", 0, kInf, [](Config& c) -> std::optional<double>& { return c.intruder.y; }));
     v.push_back(optional_number("intruder", "x", 0, kInf, [](Config& c) -> std::optional<double>& { return c.intruder.x; }));
-    v.push_back(number("intruder", "velocity", 0, 1000, true, [](Config& c) -> double& { return c.intruder.velocity; }));
+    v.push_back(number("intruder", "velocity", 0, kMaxVelocity, true, [](Config& c) -> double& { return c.intruder.velocity; }));
     v.push_back(number("intruder", "travel", 0, kInf, true, [](Config& c) -> double& { return c.intruder.travel; }));
     v.push_back(number("intruder", "target_error", 0, 1, false, [](Config& c) -> double& { return c.intruder.target_error; }));
     v.push_back(number("intruder", "min_travel", 0, kInf, false, [](Config& c) -> double& { return c.intruder.min_travel; }));

@@ -105,6 +105,11 @@ struct Config {
   std::string source;  // file it came from, for messages
 };
 
+// The bounds of intruder.velocity's and run.threads' checks, for the callers
+// that set them outside a file (-j, Python's threads=, Engine.set_intruder_velocity).
+inline constexpr double kMaxVelocity = 1000;
+inline constexpr int kMaxThreads = 1024;
+
 // Parses and validates; throws dragdem::Error naming the file, key, value
 // and what was expected. Relative paths stay relative to the working directory.
 Config parse_config(const std::string& toml_text, const std::string& source_name);

@@ -1,6 +1,15 @@
 """Issue 34's classes from Python: the command line's rules for writing
 files, one engine shared by threads, one run's stop, and the argument and
 configuration checks the command line makes."""
+import os
+import random
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import numpy as np
 import pytest
 
 import dragdem
@@ -15,3 +24,148 @@ def test_save_checkpoint_replaces_a_file_only_with_force(tiny_toml, tmp_path):
     assert target.read_text() == "a user's file\n"
     e.save_checkpoint(str(target), force=True)
     assert dragdem.read_checkpoint(str(target))["meta"]["kind"] == "engine"
+
+
+# --- one engine, several threads (defect 1) ------------------------------------
+
+def _engine(tiny_toml):
+    return dragdem.Engine.from_config(dragdem.load_config(tiny_toml))
+
+
+def test_two_threads_stepping_one_engine_take_turns(tiny_toml):
+    e = _engine(tiny_toml)
+    solo = _engine(tiny_toml)
+    start = e.step_count
+    threads = [threading.Thread(target=e.step, args=(300,)) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    solo.step(600)
+    assert e.step_count == start + 600
+    # Serialised calls are the same steps, one after the other: the same state as one thread's.
+    for name in ["x", "y", "vx", "vy", "omega"]:
+        assert np.array_equal(getattr(e, name), getattr(solo, name)), name
+
+
+def test_every_engine_method_from_several_threads_at_random(tiny_toml, tmp_path):
+    """A stress test: four threads call every method of one engine at random
+    for about three seconds; nothing crashes, nothing turns NaN, every step
+    is counted once."""
+    e = _engine(tiny_toml)
+    start = e.step_count
+    steps = [0] * 4
+    errors = []
+    calls = [
+        lambda k: e.intruder_force(), lambda k: e.contacts(), lambda k: e.intruder_contacts(),
+        lambda k: e.kinetic_energy(), lambda k: (e.x.sum(), e.vy.max(), e.id[0], e.role[-1]),
+        lambda k: (e.step_count, e.drag_steps, e.time, e.dt, e.box_width, e.size, e.meta, e.config),
+        lambda k: e.set_intruder_velocity(2.0),
+        lambda k: e.save_checkpoint(str(tmp_path / f"t{k}.ckpt"), force=True),
+    ]
+
+    def worker(k):
+        rng = random.Random(k)
+        deadline = time.monotonic() + 3
+        try:
+            while time.monotonic() < deadline:
+                if rng.random() < 0.3:
+                    n = rng.randrange(1, 40)
+                    e.step(n)
+                    steps[k] += n
+                else:
+                    rng.choice(calls)(k)
+        except Exception as exc:  # noqa: BLE001 - the test reports whatever a thread met
+            errors.append(repr(exc))
+
+    threads = [threading.Thread(target=worker, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+    assert e.step_count == start + sum(steps)
+    assert np.all(np.isfinite(e.x)) and np.all(np.isfinite(e.vx))
+    f = dragdem.Engine.from_checkpoint(str(tmp_path / "t0.ckpt"), e.config)
+    assert f.size == e.size
+
+
+# --- an engine after a simulation error (defect 14) -----------------------------
+
+def test_an_engine_stops_for_good_after_a_simulation_error(tiny_toml, tmp_path):
+    e = _engine(tiny_toml)
+    for bad in [float("nan"), float("inf"), -1e9]:
+        with pytest.raises(dragdem.Error, match="set_intruder_velocity: vx"):
+            e.set_intruder_velocity(bad)
+    with pytest.raises(dragdem.Error, match="vy"):
+        e.set_intruder_velocity(1.0, float("nan"))
+    e.set_intruder_velocity(1000.0)  # far faster than dt was chosen for: the guards trip
+    with pytest.raises(dragdem.SimulationError):
+        e.step(100000)
+    for call in [lambda: e.step(1), lambda: e.save_checkpoint(str(tmp_path / "nan.ckpt")),
+                 lambda: e.set_intruder_velocity(2.0)]:
+        with pytest.raises(dragdem.Error, match="stopped with a simulation error and cannot go on"):
+            call()
+    assert not (tmp_path / "nan.ckpt").exists()
+    e.intruder_force()  # its state can still be looked at
+    with pytest.raises(dragdem.Error, match="n = -1"):
+        _engine(tiny_toml).step(-1)
+
+
+# --- one run's stop (defect 7) -------------------------------------------------
+
+def test_one_runs_stop_stops_that_run_only(tiny_toml, tmp_path):
+    results = {}
+    started = threading.Barrier(2)
+
+    def stopping():
+        def progress(p):
+            raise RuntimeError("this run only")
+        try:
+            started.wait()
+            dragdem.run(tiny_toml, output=tmp_path / "a", progress=progress, callback_every=0)
+        except Exception as exc:  # noqa: BLE001
+            results["a"] = exc
+
+    def going_on():
+        seen = []
+        started.wait()
+        results["b"] = dragdem.run(tiny_toml, output=tmp_path / "b", progress=lambda p: seen.append(p.step),
+                                   callback_every=0, bed=None)
+        results["b_calls"] = len(seen)
+
+    cfg = tiny_toml.read_text().replace("travel = 0.2", "travel = 1.0")
+    long = tmp_path / "long.toml"
+    long.write_text(cfg)
+    tiny_toml = long
+    threads = [threading.Thread(target=stopping), threading.Thread(target=going_on)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert isinstance(results["a"], RuntimeError) and "this run only" in str(results["a"])
+    assert (tmp_path / "a" / "checkpoint.ckpt").exists()
+    assert results["b"].summary["status"] == "ok", "the other run was stopped too"
+    assert (tmp_path / "b" / "final.ckpt").exists()
+
+
+POUR_INTERRUPTED = textwrap.dedent("""
+    import os, signal, sys, threading
+    import dragdem
+    cfg = dragdem.load_config(sys.argv[1], ["bed.grains=3000", "bed.width=60", "bed.settle_max_time=500",
+                                            "bed.allow_unsettled=false"])
+    threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+    try:
+        dragdem.Engine.from_config(cfg)
+    except KeyboardInterrupt as e:
+        print("KeyboardInterrupt:", e, file=sys.stderr)
+        sys.exit(130)
+    sys.exit(0)
+""")
+
+
+def test_ctrl_c_during_an_engines_pour_raises_keyboard_interrupt(tiny_toml):
+    r = subprocess.run([sys.executable, "-c", POUR_INTERRUPTED, str(tiny_toml)], capture_output=True, text=True,
+                       timeout=120, env=os.environ)
+    assert r.returncode == 130, r.stderr
+    assert "KeyboardInterrupt:" in r.stderr and "stopped" in r.stderr
