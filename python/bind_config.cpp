@@ -40,7 +40,8 @@ raises dragdem.Error with the command line's message). set() applies
           py::arg("assignment"), "Applies one 'section.key=value' override (as --set).")
       .def("to_toml", &config::to_toml, "The resolved configuration as TOML: every key, defaults filled in.")
       .def_property(
-          "threads", [](const Config& c) { return c.run.threads; }, [](Config& c, int t) { c.run.threads = t; },
+          "threads", [](const Config& c) { return c.run.threads; },
+          [](Config& c, long long t) { config::set_run_threads(c, t, "Config.threads"); },
           "run.threads: OpenMP threads (0: all cores), as -j sets it.")
       .def_property_readonly(
           "source", [](const Config& c) { return c.source; }, "Where the configuration came from, for messages.")

@@ -21,6 +21,7 @@
 #include "observe/intruder_probe.hpp"
 #include "run/bed.hpp"
 #include "run/drag_run.hpp"
+#include "run/run_checks.hpp"
 #include "run/engine_setup.hpp"
 #include "run/stop.hpp"
 
@@ -83,7 +84,9 @@ std::unique_ptr<PyEngine> from_config(const config::Config& c, std::optional<std
                                       std::optional<int> threads, bool quiet) {
   auto pe = std::make_unique<PyEngine>();
   pe->c = c;
-  if (threads) pe->c.run.threads = *threads;
+  if (threads) config::set_run_threads(pe->c, *threads, "threads");  // as -j does
+  if (bed) pe->c.bed.file = bed->string();
+  run::check_drag_config(pe->c);  // the run's own checks, before a bed is poured
   std::string origin;
   io::Checkpoint ck;
   // The pour may take minutes: other threads run meanwhile, and Ctrl-C stops
@@ -97,6 +100,8 @@ std::unique_ptr<PyEngine> from_config(const config::Config& c, std::optional<std
     PyErr_SetString(PyExc_KeyboardInterrupt, e.what());
     throw py::error_already_set();
   }
+  // What `dragdem run` checks of this bed (its shape, surface, corners), with its messages.
+  run::check_bed_matches(run::usable_intruder(ck, origin), pe->c, origin);
   ck.dt = config::choose_time_step(pe->c, pe->c.intruder.velocity + pe->c.time.impact_margin).dt;
   attach(*pe, std::move(ck), pe->c.intruder.velocity, origin);
   pe->meta["kind"] = "engine";
@@ -117,7 +122,7 @@ std::unique_ptr<PyEngine> from_checkpoint(const std::filesystem::path& file, std
     pe->c = *c;
   else if (rs)
     pe->c = config::parse_config(rs->at("config").get<std::string>(), file.string() + " (its configuration)");
-  if (threads) pe->c.run.threads = *threads;
+  if (threads) config::set_run_threads(pe->c, *threads, "threads");  // as -j does
   // Where the drag began: a run's step0, an engine's own, else here.
   pe->step0 = rs ? rs->at("step0").get<std::int64_t>() : ck.meta.value("engine_step0", ck.step);
   const double v = std::abs(ck.motion.vx) + std::abs(ck.motion.vy);

@@ -72,7 +72,7 @@ py::object run_drag(config::Config c, std::optional<std::filesystem::path> outpu
   o.resume = std::move(resume);
   o.force = force;
   o.quiet = quiet;
-  if (threads) c.run.threads = *threads;  // as -j does
+  if (threads) config::set_run_threads(c, *threads, "threads");  // as -j does, with -j's check
   ProgressBridge bridge{std::move(progress), nullptr};
   o.on_progress = [&bridge](const run::RunProgress& p) { bridge(p); };
   o.callback_every = callback_every;

@@ -45,22 +45,21 @@ namespace {
 struct Common {
   std::string config;
   std::vector<std::string> sets;
-  int threads = -1;
+  std::optional<long long> threads;  // checked by config::set_run_threads, as Python's threads= is
   bool quiet = false;
 };
 
 void add_common(CLI::App* app, Common& c) {
   app->add_option("config", c.config, "configuration file (TOML); see examples/demo.toml")->required()->check(CLI::ExistingFile);
   app->add_option("--set", c.sets, "override one key, e.g. --set intruder.velocity=5 (repeatable)");
-  app->add_option("-j,--threads", c.threads, "OpenMP threads (default: run.threads, 0 = all cores)")
-      ->check(CLI::Range(0, 1024));
+  app->add_option("-j,--threads", c.threads, "OpenMP threads (default: run.threads, 0 = all cores)");
   app->add_flag("-q,--quiet", c.quiet, "no progress lines");
 }
 
 config::Config load(const Common& c) {
   auto cfg = config::load_config(c.config);
   config::apply_overrides(cfg, c.sets);
-  if (c.threads >= 0) cfg.run.threads = c.threads;
+  if (c.threads) config::set_run_threads(cfg, *c.threads, "-j");
   return cfg;
 }
 
@@ -116,8 +115,7 @@ struct RunCommand {
     // CONFIG is optional here (--resume needs none), so not add_common.
     app->add_option("config", opts.config, "configuration file (TOML); see examples/demo.toml")->check(CLI::ExistingFile);
     app->add_option("--set", opts.sets, "override one key, e.g. --set intruder.velocity=5 (repeatable)");
-    app->add_option("-j,--threads", opts.threads, "OpenMP threads (default: run.threads, 0 = all cores)")
-        ->check(CLI::Range(0, 1024));
+    app->add_option("-j,--threads", opts.threads, "OpenMP threads (default: run.threads, 0 = all cores)");
     app->add_flag("-q,--quiet", opts.quiet, "no progress lines");
     app->add_option("--resume", resume,
                     "continue the interrupted run in this directory from its checkpoint.ckpt, exactly as if it had "

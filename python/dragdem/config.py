@@ -1,4 +1,5 @@
 """Configuration helpers added to dragdem.Config (the class is C++'s)."""
+import os
 import tomllib
 
 from ._core import Config
@@ -8,7 +9,9 @@ def load_config(path, overrides=()):
     """Reads a TOML configuration and applies 'section.key=value' overrides, as
     `dragdem run PATH --set ...` does; raises dragdem.Error with the command
     line's message on a bad file, key or value."""
-    c = Config.load(str(path))
+    if not isinstance(path, (str, os.PathLike)) or isinstance(path, bytes):
+        raise TypeError(f"load_config: path = {path!r}: expected a path (str or os.PathLike)")
+    c = Config.load(os.fspath(path))
     if overrides:
         c.set([overrides] if isinstance(overrides, str) else list(overrides))
     return c

@@ -1,6 +1,8 @@
 """Runs and campaigns as pandas DataFrames, and dragdem.run()."""
 import json
+import os
 import sqlite3
+import urllib.parse
 import tempfile
 from pathlib import Path
 
@@ -100,6 +102,26 @@ def _output_of(config, output, resume):
     return Path(run.get("output") or Path("runs") / run["name"])
 
 
+def _check_run_arguments(**args):
+    """Every argument's type, before any work: a wrong one would otherwise
+    surface only after the whole run (issue 34, defect 12)."""
+    for name in ("output", "bed", "resume"):
+        v = args[name]
+        if v is not None and not isinstance(v, (str, os.PathLike)) or isinstance(v, bytes):
+            raise TypeError(f"run: {name} = {v!r}: expected a path (str or os.PathLike) or None")
+    t = args["threads"]
+    if t is not None and (isinstance(t, bool) or not isinstance(t, int)):
+        raise TypeError(f"run: threads = {t!r}: expected an integer or None")
+    if args["progress"] is not None and not callable(args["progress"]):
+        raise TypeError(f"run: progress = {args['progress']!r}: expected a callable or None")
+    c = args["callback_every"]
+    if isinstance(c, bool) or not isinstance(c, (int, float)) or not c >= 0:
+        raise TypeError(f"run: callback_every = {c!r}: expected a number of seconds >= 0")
+    for name in ("force", "quiet"):
+        if not isinstance(args[name], bool):
+            raise TypeError(f"run: {name} = {args[name]!r}: expected True or False")
+
+
 def run(config=None, output=None, threads=None, bed=None, progress=None, resume=None, force=False, quiet=True,
         callback_every=0.2):
     """Runs a drag as `dragdem run` does and returns it as a Run.
@@ -117,10 +139,16 @@ def run(config=None, output=None, threads=None, bed=None, progress=None, resume=
     checkpoint.ckpt, exactly as the command line does: run(resume=dir) (or
     `dragdem run --resume DIR`) continues it to the same bytes. An exception
     raised by `progress` stops the run the same way and is re-raised."""
+    _check_run_arguments(output=output, bed=bed, resume=resume, threads=threads, progress=progress,
+                         callback_every=callback_every, force=force, quiet=quiet)
     if config is None:
         if resume is None:
             raise _core.Error("run: a configuration is required, or resume=DIR")
         config = Config()
+    elif resume is not None:
+        # As `dragdem run --resume DIR` takes no CONFIG: the checkpoint's configuration is what runs.
+        raise _core.Error("run: resume=DIR takes its configuration from the checkpoint: give no config (edit "
+                          "nothing; a new run with force=True starts again)")
     elif not isinstance(config, Config):
         config = load_config(config)
     args = dict(threads=threads, force=force, quiet=quiet, progress=progress, callback_every=callback_every)
@@ -144,9 +172,15 @@ class Campaign:
             raise _core.Error(f"{self.db}: no such campaign database")
 
     def _query(self, sql):
-        # Read-only: a sweep may be writing the database at the same time.
-        with sqlite3.connect(f"file:{self.db}?mode=ro", uri=True) as con:
-            return _pandas().read_sql_query(sql, con)
+        # Read-only: a sweep may be writing the database at the same time. The
+        # path is quoted into the URI, so '#', '?' and '%' in it stay part of it.
+        uri = "file:" + urllib.parse.quote(str(self.db.resolve())) + "?mode=ro"
+        pd = _pandas()
+        try:
+            with sqlite3.connect(uri, uri=True) as con:
+                return pd.read_sql_query(sql, con)
+        except (sqlite3.DatabaseError, pd.errors.DatabaseError) as e:
+            raise _core.Error(f"{self.db}: not a campaign database, or not readable as one ({e})") from e
 
     @property
     def cases(self):

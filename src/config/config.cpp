@@ -378,11 +378,56 @@ Config parse_config(const std::string& text, const std::string& source) {
 }
 
 Config load_config(const std::filesystem::path& file) {
+  // A directory reads as an empty file (every default), a device forever:
+  // only a regular file of a configuration's size is one.
+  std::error_code ec;
+  const auto st = std::filesystem::status(file, ec);
+  if (std::filesystem::is_directory(st))
+    throw Error(fmt::format("'{}' is a directory, not a configuration file", file.string()));
+  if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
+    throw Error(fmt::format("'{}' is not a regular file (a device or a pipe?), not a configuration file", file.string()));
+  if (std::filesystem::exists(st) && std::filesystem::file_size(file, ec) > (std::uintmax_t{16} << 20))
+    throw Error(fmt::format("'{}' is larger than 16 MiB: not a configuration file", file.string()));
   std::ifstream in(file);
   if (!in) throw Error(fmt::format("cannot open configuration file '{}'", file.string()));
   std::stringstream ss;
   ss << in.rdbuf();
   return parse_config(ss.str(), file.string());
+}
+
+void set_run_threads(Config& c, long long threads, const std::string& what) {
+  if (threads < 0 || threads > kMaxThreads)
+    throw Error(fmt::format("{} = {}: expected an integer in [0, {}] (OpenMP threads, as run.threads; 0: all cores)",
+                            what, threads, kMaxThreads));
+  c.run.threads = static_cast<int>(threads);
+}
+
+namespace {
+// "section.key" -> its value's text, as to_toml writes them.
+std::vector<std::pair<std::string, std::string>> resolved_values(const Config& c) {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::istringstream in(to_toml(c));
+  std::string line, section;
+  while (std::getline(in, line)) {
+    if (line.size() > 2 && line.front() == '[') section = line.substr(1, line.find(']') - 1);
+    const auto eq = line.find(" = ");
+    if (line.empty() || line.front() == '#' || line.front() == '[' || eq == std::string::npos) continue;
+    out.emplace_back(section + "." + line.substr(0, eq), line.substr(eq + 3));
+  }
+  return out;
+}
+}  // namespace
+
+std::vector<std::string> differing_keys(const Config& a, const Config& b) {
+  const auto va = resolved_values(a), vb = resolved_values(b);
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : va) {
+    const auto it = std::find_if(vb.begin(), vb.end(), [&](const auto& kv) { return kv.first == k; });
+    if (it == vb.end() || it->second != v) keys.push_back(k);
+  }
+  for (const auto& [k, v] : vb)
+    if (std::none_of(va.begin(), va.end(), [&](const auto& kv) { return kv.first == k; })) keys.push_back(k);
+  return keys;
 }
 
 std::string to_toml(const Config& c) {

@@ -122,6 +122,14 @@ std::string to_toml(const Config& c);
 void apply_overrides(Config& c, const std::vector<std::string>& assignments);
 void apply_override(Config& c, const std::string& assignment);
 
+// run.threads from outside a file (-j, Python's threads=, Config.threads),
+// checked as the key is: Error naming `what` outside [0, kMaxThreads].
+void set_run_threads(Config& c, long long threads, const std::string& what);
+
+// The keys ("section.key") whose resolved values differ between a and b, in
+// to_toml's order; for a resume that finds its configuration edited.
+std::vector<std::string> differing_keys(const Config& a, const Config& b);
+
 // Levenshtein distance, for "did you mean" suggestions.
 std::size_t edit_distance(const std::string& a, const std::string& b);
 // The name in `names` nearest to `word` (edit distance at most max(2,

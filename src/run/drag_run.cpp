@@ -15,6 +15,7 @@
 #include "core/version.hpp"
 #include "engine/engine.hpp"
 #include "fmt/format.h"
+#include "fmt/ranges.h"
 #include "io/atomic_file.hpp"
 #include "io/lammps_dump.hpp"
 #include "io/table.hpp"
@@ -25,6 +26,7 @@
 #include "run/engine_setup.hpp"
 #include "run/frames.hpp"
 #include "run/progress.hpp"
+#include "run/run_checks.hpp"
 #include "run/run_dir.hpp"
 #include "run/run_length.hpp"
 #include "run/stop.hpp"
@@ -175,16 +177,7 @@ Drag start_fresh(config::Config c, const RunOptions& opt) {
     say(opt.quiet, fmt::format("[run] WARNING: bed '{}' did not settle when it was prepared (kinetic energy per grain "
                                "{:.3g}); the run goes on, and summary.json records bed_settled = false",
                                d.origin, bed.meta.value("ke_per_grain", 0.0)));
-  if (intruder.shape.id != "imported" && intruder.shape.id != shape_of(c).id)
-    throw Error(fmt::format("bed '{}' was prepared for intruder {}, but intruder.shape = \"{}\"", d.origin,
-                            intruder.shape.id, c.intruder.shape));
-  if (intruder.surface != c.intruder.surface)
-    throw Error(fmt::format("bed '{}' was prepared with intruder.surface = \"{}\", but this configuration asks for "
-                            "\"{}\"; prepare a bed for it (leave bed.file out to use the cache)",
-                            d.origin, body::surface_name(intruder.surface), body::surface_name(c.intruder.surface)));
-  if (intruder.surface == body::SurfaceKind::Exact && intruder.corner_radius != c.intruder.corner_radius)
-    throw Error(fmt::format("bed '{}' was settled around corners of radius {}, but intruder.corner_radius = {}",
-                            d.origin, intruder.corner_radius, c.intruder.corner_radius));
+  check_bed_matches(intruder, c, d.origin);
   // config.toml records what ran: the bed's own size, not the keys it overrides.
   if (bed.box_width != c.bed.width) {
     say(opt.quiet, fmt::format("[run] note: the bed is {} d wide; bed.width = {} is ignored", bed.box_width, c.bed.width));
@@ -228,6 +221,22 @@ std::string nothing_to_resume(const fs::path& dir) {
   return "it is not a run directory (no config.toml, no checkpoint.ckpt)";
 }
 
+// A resume continues the checkpoint's run exactly and cannot take edits:
+// a config.toml changed since is refused, naming the keys (issue 34, defect 13).
+void refuse_edited_config(const fs::path& dir, const config::Config& ran) {
+  const fs::path file = dir / "config.toml";
+  if (!fs::exists(file)) return;
+  auto on_disk = config::load_config(file);
+  on_disk.run.output = ran.run.output;  // the directory may have moved since
+  const auto keys = config::differing_keys(ran, on_disk);
+  if (keys.empty()) return;
+  throw Error(fmt::format("--resume {}: {} was edited since the run started ({} differ{} from the checkpoint's "
+                          "configuration); a resume continues the checkpoint's run exactly and takes no edits: restore "
+                          "it, or start a new run with: dragdem run {} -o {} --force",
+                          dir.string(), file.string(), fmt::join(keys, ", "), keys.size() == 1 ? "s" : "",
+                          file.string(), dir.string()));
+}
+
 Drag start_resume(const fs::path& dir, const RunOptions& opt) {
   const fs::path file = dir / "checkpoint.ckpt";
   if (!fs::exists(file))
@@ -244,6 +253,7 @@ Drag start_resume(const fs::path& dir, const RunOptions& opt) {
   d.dir = dir;
   const json rs = ck.meta.at("run_state");
   d.c = config::parse_config(rs.at("config").get<std::string>(), file.string() + " (its configuration)");
+  refuse_edited_config(dir, d.c);
   d.c.run.output = dir.string();
   if (opt.quiet) d.c.output.progress_every = 0;
   d.origin = ck.meta.value("bed_origin", std::string("?"));
@@ -466,17 +476,16 @@ nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
   // Held to the end: one run writes a directory at a time (issue 34, defect 5).
   std::optional<RunDirLock> lock;
   if (opt.resume) {
+    if (opt.output || opt.bed)
+      throw Error("run --resume DIR takes its configuration from the checkpoint: give no CONFIG, --set, --bed or -o");
     lock.emplace(*opt.resume);
     d = start_resume(*opt.resume, opt);
   } else {
     config::Config c = c0;
     if (opt.output) c.run.output = opt.output->string();
     if (c.run.output.empty()) c.run.output = (fs::path("runs") / c.run.name).string();
-    if (!(c.intruder.velocity > 0))
-      throw Error(fmt::format("{}: intruder.velocity = {}: a drag run needs a velocity > 0", c.source,
-                              c.intruder.velocity));
     if (opt.bed) c.bed.file = opt.bed->string();
-    check_run_length(c, config::choose_time_step(c, c.intruder.velocity + c.time.impact_margin));
+    check_drag_config(c);
     lock.emplace(c.run.output);
     if (!opt.force) refuse_to_overwrite(c.run.output);
     // --force empties what it replaces: nothing of the old run is read as this one's.

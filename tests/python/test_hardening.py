@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import dragdem
+from conftest import run_cli
 
 
 def test_save_checkpoint_replaces_a_file_only_with_force(tiny_toml, tmp_path):
@@ -169,3 +170,110 @@ def test_ctrl_c_during_an_engines_pour_raises_keyboard_interrupt(tiny_toml):
                        timeout=120, env=os.environ)
     assert r.returncode == 130, r.stderr
     assert "KeyboardInterrupt:" in r.stderr and "stopped" in r.stderr
+
+
+# --- one validation path for the command line and Python (defects 8-10, 12, 13) --
+
+def _cli_error(cli, *args):
+    r = run_cli(cli, *args, check=False)
+    assert r.returncode == 1, r.stderr
+    prefix = "dragdem: error: "
+    assert r.stderr.startswith(prefix), r.stderr
+    return r.stderr[len(prefix):].rstrip("\n")
+
+
+def _bad_value(v):
+    """A value of the wrong type for a key holding v."""
+    if isinstance(v, bool):
+        return "1"
+    if isinstance(v, int):
+        return "1.5"
+    if isinstance(v, float):
+        return '"x"'
+    if isinstance(v, str):
+        return "3"
+    return '{a = 1}'
+
+
+def test_every_key_is_refused_alike_by_the_command_line_and_python(tiny_toml, cli):
+    keys = [(s, k, v) for s, t in dragdem.Config().to_dict().items() for k, v in t.items()]
+    assert len(keys) > 50
+    for section, key, value in keys:
+        assignment = f"{section}.{key}={_bad_value(value)}"
+        expected = _cli_error(cli, "config", tiny_toml, "--set", assignment)
+        with pytest.raises(dragdem.Error) as e:
+            dragdem.load_config(tiny_toml, [assignment])
+        assert str(e.value) == expected, assignment
+        assert f"{section}.{key}" in expected
+
+
+def test_run_checks_are_the_same_from_python(tiny_toml, cli, tmp_path):
+    cfg = dragdem.load_config(tiny_toml)
+    # A bed prepared for another shape (defect 8): refused by all three alike.
+    s1 = tmp_path / "s1.ckpt"
+    run_cli(cli, "prepare", tiny_toml, "--set", 'intruder.shape="S1"', "-o", s1, "-q")
+    expected = _cli_error(cli, "run", tiny_toml, "--bed", s1, "-o", tmp_path / "cli", "-q")
+    assert "was prepared for intruder S1" in expected
+    for call in [lambda: dragdem.Engine.from_config(cfg, bed=str(s1)),
+                 lambda: dragdem.run(cfg, bed=s1, output=tmp_path / "py")]:
+        with pytest.raises(dragdem.Error) as e:
+            call()
+        assert str(e.value) == expected
+    # Threads out of range (defect 9): -j's message, named after the argument.
+    for bad in [10000, -1]:
+        expected = _cli_error(cli, "run", tiny_toml, "-j", str(bad), "-o", tmp_path / "cli", "-q")
+        assert expected == f"-j = {bad}: expected an integer in [0, 1024] (OpenMP threads, as run.threads; 0: all cores)"
+        for call in [lambda: dragdem.run(cfg, threads=bad, output=tmp_path / "py"),
+                     lambda: dragdem.Engine.from_config(cfg, threads=bad)]:
+            with pytest.raises(dragdem.Error) as e:
+                call()
+            assert str(e.value) == expected.replace("-j", "threads", 1)
+        with pytest.raises(dragdem.Error, match="Config.threads"):
+            cfg.copy().threads = bad
+    # A run length the command line refuses (time.dt far too short): refused before an engine pours.
+    short = cfg.with_overrides("time.dt=1e-300")
+    expected = _cli_error(cli, "run", tiny_toml, "--set", "time.dt=1e-300", "-o", tmp_path / "cli", "-q")
+    with pytest.raises(dragdem.Error) as e:
+        dragdem.Engine.from_config(short)
+    assert str(e.value) == expected
+    assert not (tmp_path / "py").exists() and not (tmp_path / "cli").exists()
+
+
+def test_a_directory_is_not_a_configuration(tmp_path):
+    for call in [lambda: dragdem.load_config(tmp_path), lambda: dragdem.run(str(tmp_path), output=tmp_path / "r")]:
+        with pytest.raises(dragdem.Error, match="is a directory, not a configuration file"):
+            call()
+    with pytest.raises(TypeError, match="load_config: path = None"):
+        dragdem.load_config(None)
+    assert not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize("kwargs", [dict(output=123), dict(output=b"runs/x"), dict(bed=4.5), dict(threads="2"),
+                                    dict(threads=True), dict(progress=3), dict(callback_every="often"),
+                                    dict(callback_every=-1), dict(force="yes")])
+def test_argument_types_are_checked_before_any_work(tiny_toml, tmp_path, kwargs):
+    t0 = time.monotonic()
+    with pytest.raises(TypeError, match="run: " + next(iter(kwargs))):
+        dragdem.run(tiny_toml, **({"output": tmp_path / "r"} | kwargs))
+    assert time.monotonic() - t0 < 0.5
+    assert not (tmp_path / "r").exists()
+
+
+def test_a_resume_takes_no_configuration_and_no_edits(tiny_toml, tmp_path, cli):
+    out = tmp_path / "r"
+    def progress(p):
+        raise RuntimeError("stop")
+    with pytest.raises(RuntimeError):
+        dragdem.run(tiny_toml, output=out, progress=progress, callback_every=0)
+    with pytest.raises(dragdem.Error, match="resume=DIR takes its configuration from the checkpoint"):
+        dragdem.run(dragdem.load_config(tiny_toml), resume=out)
+    config = out / "config.toml"
+    original = config.read_text()
+    config.write_text(original.replace("mu = 0.1", "mu = 0.5").replace("velocity = 2.0", "velocity = 3.0"))
+    expected = _cli_error(cli, "run", "--resume", out, "-q")
+    assert "material.mu, intruder.velocity differ" in expected and "--force" in expected
+    with pytest.raises(dragdem.Error) as e:
+        dragdem.run(resume=out)
+    assert str(e.value) == expected
+    config.write_text(original)
+    assert dragdem.run(resume=out).summary["status"] == "ok"
