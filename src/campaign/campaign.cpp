@@ -15,6 +15,7 @@
 #include "nlohmann/json.hpp"
 #include "config/time_step.hpp"
 #include "run/bed.hpp"
+#include "run/run_checks.hpp"
 #include "run/drag_run.hpp"
 #include "scene/scene.hpp"
 #include "toml++/toml.h"
@@ -497,6 +498,9 @@ void configure_case(Case& c, toml::table t, Campaign& cp, const std::string& csr
     cp.beds = c.config.bed.cache;
     cp.own_beds = own;
   }
+  // What `dragdem run` would refuse, refused here, case by case and before
+  // any bed is poured (issue 34, defect 15): the message names the case.
+  run::check_drag_config(c.config);
   const auto ts = config::choose_time_step(c.config, c.velocity + c.config.time.impact_margin);
   c.cost = c.config.intruder.travel / c.velocity / ts.dt * c.config.bed.grains;
 }

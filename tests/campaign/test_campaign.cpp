@@ -530,7 +530,17 @@ INSTANTIATE_TEST_SUITE_P(
                 {"campaign.reuse = \"a.sqlite\": expected an array of paths"}},
         BadCase{"ReuseEmptyPath", "jobs = 1", "jobs = 1\nreuse = [\"\"]",
                 {"campaign.reuse[0] = \"\": expected a non-empty string"}},
-        BadCase{"KeyOutsideSections", "[campaign]", "jobs = 3\n[campaign]", {"key 'jobs' is outside any section"}}),
+        BadCase{"KeyOutsideSections", "[campaign]", "jobs = 3\n[campaign]", {"key 'jobs' is outside any section"}},
+        // Issue 34, defect 15: the run-length checks of `dragdem run`, case by case, before anything is poured.
+        BadCase{"TinyVelocity", "velocities = [1.0, 2.0]", "velocities = [1e-300]",
+                {"(case ", "intruder.velocity = 1e-300", "more than the"}},
+        BadCase{"TinyTimeStep", "intruder.travel = 1\n", "intruder.travel = 1\ntime.dt = 1e-300\n",
+                {"(case ", "more than the"}},
+        BadCase{"EndlessTravel", "intruder.travel = 1\n", "intruder.travel = 1e308\n",
+                {"(case ", "intruder.travel = 1e+308", "more than the"}},
+        BadCase{"LongTimeStep", "intruder.travel = 1\n",
+                "intruder.travel = 1\ntime.dt = 0.005\noutput.sample_interval = 0.01\n",
+                {"(case ", "time.dt = 0.005 is longer than"}}),
     [](const ::testing::TestParamInfo<BadCase>& i) { return std::string(i.param.name); });
 
 // ------------------------------------------------------------- sweeping
