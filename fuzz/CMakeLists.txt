@@ -20,7 +20,8 @@ endif()
 # instrumentation). tests/fuzz_regressions replays the inputs against the
 # real dragdem_config as well.
 find_path(DRAGDEM_TOMLPP_INCLUDE toml++/toml.h REQUIRED)
-add_library(dragdem_config_fuzz STATIC ${PROJECT_SOURCE_DIR}/src/config/config.cpp)
+add_library(dragdem_config_fuzz STATIC ${PROJECT_SOURCE_DIR}/src/config/config.cpp
+            ${PROJECT_SOURCE_DIR}/src/config/cli_numbers.cpp)
 target_include_directories(dragdem_config_fuzz PUBLIC ${PROJECT_SOURCE_DIR}/src ${DRAGDEM_TOMLPP_INCLUDE})
 # Two known toml++ 3.3.0 bugs would otherwise stop the fuzzer within seconds,
 # although Debian's release build of the library handles the same inputs
@@ -48,6 +49,7 @@ endfunction()
 dragdem_fuzzer(fuzz_config dragdem_config_fuzz)
 dragdem_fuzzer(fuzz_checkpoint dragdem_io)
 dragdem_fuzzer(fuzz_lammps_data dragdem_io)
+dragdem_fuzzer(fuzz_cli_numbers dragdem_config_fuzz)
 
 # Writes the checkpoint seeds of corpus/checkpoint/ (an ordinary program).
 add_executable(make_checkpoint_seeds make_checkpoint_seeds.cpp)

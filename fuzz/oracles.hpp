@@ -13,6 +13,8 @@
 //    same text (the resolved config.toml of a run must be readable);
 //  - checkpoint: encode_checkpoint of the result decodes again and
 //    re-encodes to the same bytes;
+//  - CLI numbers: a value returned is finite and in its range, the same as
+//    strtod / strtoll of the text, and a duration in (0, a year];
 //  - LAMMPS data: a finite box with lo < hi, unique positive ids, types in
 //    1..atom_types, finite positive diameters and densities, finite
 //    positions and velocities, mass = lammps_sphere_mass(diameter, density),
@@ -31,6 +33,7 @@
 #include <unordered_set>
 #include <utility>
 
+#include "config/cli_numbers.hpp"
 #include "config/config.hpp"
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
@@ -67,6 +70,30 @@ std::string returns_or_throws_error(const char* what, F&& f, bool* returned) {
     return std::string(what) + ": an exception of type " + current_exception_type() +
            " escaped (not a std::exception)";
   }
+}
+
+// The command line's number and duration parsers (config/cli_numbers.hpp)
+// on the same text, each against its promise.
+inline std::string check_cli_numbers(const std::string& text) {
+  bool ok = false;
+  double d = 0;
+  if (auto bug = returns_or_throws_error("parse_number_option", [&] { d = config::parse_number_option(text, "--x", -1e6, 1e6); }, &ok);
+      !bug.empty())
+    return bug;
+  if (ok && !(std::isfinite(d) && d >= -1e6 && d <= 1e6)) return "parse_number_option returned a value out of range";
+  if (ok && std::strtod(std::string(text).c_str(), nullptr) != d) return "parse_number_option differs from strtod";
+  std::int64_t i = 0;
+  if (auto bug = returns_or_throws_error("parse_integer_option", [&] { i = config::parse_integer_option(text, "--n", -5, 1LL << 40); }, &ok);
+      !bug.empty())
+    return bug;
+  if (ok && !(i >= -5 && i <= (1LL << 40))) return "parse_integer_option returned a value out of range";
+  if (ok && std::strtoll(std::string(text).c_str(), nullptr, 10) != i) return "parse_integer_option differs from strtoll";
+  std::int64_t s = 0;
+  if (auto bug = returns_or_throws_error("parse_duration_option", [&] { s = config::parse_duration_option(text, "--time"); }, &ok);
+      !bug.empty())
+    return bug;
+  if (ok && !(s > 0 && s <= config::kMaxDurationSeconds)) return "parse_duration_option returned a duration out of range";
+  return "";
 }
 
 inline std::string check_config(const std::string& text) {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "CLI/CLI.hpp"
+#include "config/cli_numbers.hpp"
 #include "config/config.hpp"
 #include "core/error.hpp"
 #include "core/version.hpp"
@@ -41,6 +42,28 @@ namespace fs = std::filesystem;
 using namespace dragdem;
 
 namespace {
+
+// An option checked by one of config/cli_numbers' parsers before CLI11
+// converts it, so its message is theirs (CLI11 puts the option's name in
+// front: the parser is given none).
+template <class Parse>
+CLI::Validator checked_by(Parse parse, const std::string& what) {
+  return CLI::Validator(
+      [parse](std::string& text) {
+        try {
+          parse(text);
+          return std::string();
+        } catch (const Error& e) {
+          return std::string(e.what()).substr(1);  // the space after the empty name
+        }
+      },
+      what);
+}
+
+CLI::Validator number_in(double lo, double hi) {
+  return checked_by([lo, hi](const std::string& t) { config::parse_number_option(t, "", lo, hi); },
+                    fmt::format("in [{}, {}]", lo, hi));
+}
 
 struct Common {
   std::string config;
@@ -232,7 +255,7 @@ struct SweepCommand {
     app->add_option("--ns-per-grain-step", est_opt.ns_per_grain_step,
                     "speed of one case on one thread for --estimate and --slurm's time limits (default 45, measured "
                     "on the reference bed)")
-        ->check(CLI::PositiveNumber);
+        ->check(number_in(1e-6, 1e9));
     add_slurm(app);
   }
 
@@ -243,13 +266,15 @@ struct SweepCommand {
     a->add_option("--partition", slurm_opt.partition, "--slurm: sbatch --partition")->group(g);
     a->add_option("--account", slurm_opt.account, "--slurm: sbatch --account")->group(g);
     a->add_option("--time", slurm_opt.time, "--slurm: the longest time limit a task asks for (default 24:00:00); "
-                                            "longer cases checkpoint and requeue themselves")->group(g);
+                                            "longer cases checkpoint and requeue themselves")
+        ->check(checked_by([](const std::string& t) { config::parse_duration_option(t, ""); }, "a Slurm time"))
+        ->group(g);
     a->add_option("--cpus-per-task", slurm_opt.cpus_per_task, "--slurm: threads of each case (default: "
                                                                "campaign.threads_per_case)")
         ->check(CLI::Range(1, 1024))->group(g);
     a->add_option("--extra", slurm_opt.extra, "--slurm: more sbatch options, e.g. '--qos=long --mem=4G'")->group(g);
     a->add_option("--margin", slurm_opt.margin, "--slurm: the estimated run times this is the time limit (default 1.5)")
-        ->check(CLI::Range(1.0, 100.0))->group(g);
+        ->check(number_in(1.0, 100.0))->group(g);
     a->add_option("--signal-before", slurm_opt.signal_before, "--slurm: seconds before the time limit a task is "
                                                                "warned to checkpoint (default: half the limit, at most 600)")
         ->check(CLI::Range(1, 86400))->group(g);
@@ -407,16 +432,19 @@ struct SnapshotCommand {
     app->add_option("-o,--out", out, "directory for the images (default: RUN_DIR/snapshots)");
     app->add_option("--time", req.times,
                     "render the dump frame nearest this time in sqrt(d/g) since the drag started into "
-                    "snapshot_t<T>.png (repeatable; needs output.dump_every > 0)");
+                    "snapshot_t<T>.png (repeatable; needs output.dump_every > 0)")
+        ->check(number_in(0, 1e15));
     window_opt = app->add_option("--window", window,
                                  "half-width in d of the region around the intruder (default: 30, at "
-                                 "most half the box width)");
+                                 "most half the box width)")
+                     ->check(number_in(0.5, 1e6));
     app->add_option("--width", req.options.width_px, "image width in pixels (default 1200)");
     app->add_flag("--forces", req.options.forces,
                   "draw the force chains over the bed, line width by normal force (the final state only)");
     vmax_opt = app->add_option("--vmax", vmax,
                                "speed at the top of the colour scale in sqrt(g d) (default: the "
-                               "intruder speed, else the grains' 99th percentile)");
+                               "intruder speed, else the grains' 99th percentile)")
+                   ->check(number_in(1e-9, 1e9));
   }
 
   int act() {

@@ -4,11 +4,11 @@
 #include <cmath>
 #include <map>
 #include <optional>
-#include <regex>
 #include <set>
 #include <sstream>
 
 #include "campaign/estimate.hpp"
+#include "config/cli_numbers.hpp"
 #include "core/error.hpp"
 #include "fmt/format.h"
 
@@ -170,24 +170,7 @@ std::string shell_quote(const std::string& s) {
 }
 
 int parse_slurm_time(const std::string& text, const std::string& what) {
-  static const std::regex re(R"(^(?:(\d+)-)?(\d+)(?::(\d+))?(?::(\d+))?$)");
-  std::smatch m;
-  if (!std::regex_match(text, m, re))
-    throw Error(fmt::format("{} {}: not a Slurm time (minutes, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS)", what,
-                            text));
-  auto num = [&](int k) { return m[k].matched ? std::stol(m[k].str()) : 0L; };
-  long s = 0;
-  if (m[1].matched) {  // D-H[:M[:S]]
-    s = num(1) * 86400 + num(2) * 3600 + num(3) * 60 + num(4);
-  } else if (m[4].matched) {  // H:M:S
-    s = num(2) * 3600 + num(3) * 60 + num(4);
-  } else if (m[3].matched) {  // M:S
-    s = num(2) * 60 + num(3);
-  } else {  // M
-    s = num(2) * 60;
-  }
-  if (s <= 0 || s > 365L * 86400) throw Error(fmt::format("{} {}: must be more than 0 and at most a year", what, text));
-  return static_cast<int>(s);
+  return static_cast<int>(config::parse_duration_option(text, what));  // at most a year: fits an int
 }
 
 std::string format_slurm_time(int seconds) {

@@ -420,13 +420,16 @@ std::vector<std::pair<std::string, std::string>> resolved_values(const Config& c
 
 std::vector<std::string> differing_keys(const Config& a, const Config& b) {
   const auto va = resolved_values(a), vb = resolved_values(b);
+  const auto value_in = [](const auto& values, const std::string& key) -> const std::string* {
+    for (const auto& kv : values)
+      if (kv.first == key) return &kv.second;
+    return nullptr;
+  };
   std::vector<std::string> keys;
-  for (const auto& [k, v] : va) {
-    const auto it = std::find_if(vb.begin(), vb.end(), [&](const auto& kv) { return kv.first == k; });
-    if (it == vb.end() || it->second != v) keys.push_back(k);
-  }
-  for (const auto& [k, v] : vb)
-    if (std::none_of(va.begin(), va.end(), [&](const auto& kv) { return kv.first == k; })) keys.push_back(k);
+  for (const auto& kv : va)
+    if (const auto* v = value_in(vb, kv.first); v == nullptr || *v != kv.second) keys.push_back(kv.first);
+  for (const auto& kv : vb)
+    if (value_in(va, kv.first) == nullptr) keys.push_back(kv.first);
   return keys;
 }
 

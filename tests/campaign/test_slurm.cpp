@@ -68,7 +68,9 @@ TEST(SlurmTime, ParsesSlurmsFormatsAndRefusesOthersNamingTheOption) {
   EXPECT_EQ(parse_slurm_time("1-02:03:04", "--time"), 86400 + 7384);
   EXPECT_EQ(format_slurm_time(3600), "01:00:00");
   EXPECT_EQ(format_slurm_time(86400 + 7384), "1-02:03:04");
-  for (const char* bad : {"", "abc", "1h", "0", "-5", "1:2:3:4"}) {
+  // Issue 34, defect 16: the last two wrapped to 10:59:44 and said "stol".
+  for (const char* bad : {"", "abc", "1h", "0", "-5", "1:2:3:4", "5124095576030442:00:00", "99999999999999999999",
+                          "1--2", ":5", "5:", "366-00"}) {
     try {
       parse_slurm_time(bad, "--time");
       ADD_FAILURE() << "accepted '" << bad << "'";

@@ -719,6 +719,31 @@ TEST_F(Cli, ImportOfOverlappingDisksIsBadInputNamingTheFile) {
   EXPECT_TRUE(tree().empty());
 }
 
+// Issue 34, defect 16: every number option of the command line is parsed
+// whole, finite and in range, and refused naming the option, before any work.
+TEST_F(Cli, EveryNumberOptionIsRangeCheckedNamingTheOption) {
+  put("c.toml", tiny());
+  put("s.toml", "[campaign]\nname = \"s\"\n");
+  const std::vector<std::vector<std::string>> bad = {
+      {"run", "c.toml", "-j", "99999999999999999999"},
+      {"run", "c.toml", "-j", "-1"},
+      {"snapshot", "nowhere", "--window", "1e-300"},
+      {"snapshot", "nowhere", "--vmax", "nan"},
+      {"snapshot", "nowhere", "--time", "inf"},
+      {"sweep", "s.toml", "--estimate", "--ns-per-grain-step", "1e999"},
+      {"sweep", "s.toml", "--slurm", "--dry-run", "--margin", "1e308"},
+      {"sweep", "s.toml", "--slurm", "--dry-run", "--time", "5124095576030442:00:00"},
+      {"sweep", "s.toml", "--slurm", "--dry-run", "--time", "99999999999999999999"},
+  };
+  for (const auto& args : bad) {
+    SCOPED_TRACE(args[2] + " " + args.back());
+    const auto r = cli(args);
+    EXPECT_TRUE(rejected(r, {args[args.size() - 2]}, kAnyBadInputCode)) << r;
+    EXPECT_THAT(r.output, Not(HasSubstr("stol"))) << r;
+  }
+  EXPECT_EQ(tree(), (std::set<std::string>{"c.toml", "s.toml"}));
+}
+
 // ---------------------------------------------------------------- --help
 
 TEST_F(Cli, HelpOfEverySubcommandMentionsEveryOption) {

@@ -26,7 +26,7 @@ namespace fs = std::filesystem;
 
 std::vector<fs::path> kept_inputs() {
   std::vector<fs::path> out;
-  for (const char* target : {"config", "checkpoint", "lammps_data"}) {
+  for (const char* target : {"config", "checkpoint", "lammps_data", "cli_numbers"}) {
     const fs::path dir = fs::path(DRAGDEM_FUZZ_CRASHES) / target;
     if (!fs::is_directory(dir)) continue;
     for (const auto& e : fs::directory_iterator(dir))
@@ -50,6 +50,10 @@ TEST_P(FuzzRegression, CheckpointDecoder) {
 
 TEST_P(FuzzRegression, LammpsDataReader) {
   EXPECT_EQ(dragdem::fuzz::check_lammps_data(GetParam()), "") << GetParam();
+}
+
+TEST_P(FuzzRegression, CliNumbers) {
+  EXPECT_EQ(dragdem::fuzz::check_cli_numbers(slurp(GetParam())), "") << GetParam();
 }
 
 std::string test_name(const ::testing::TestParamInfo<fs::path>& info) {
