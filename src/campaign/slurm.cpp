@@ -1,11 +1,13 @@
 #include "campaign/slurm.hpp"
 
 #include <sys/stat.h>
+#include <unistd.h>
 #include <sys/wait.h>
 
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "campaign/reuse.hpp"
@@ -78,12 +80,13 @@ struct Opened {
   CollectCounts merged;
 };
 
-Opened open_and_collect(const Campaign& cp) {
+// `db`: the database to open, cp.database() but for a dry run's scratch copy.
+Opened open_and_collect(const Campaign& cp, const fs::path& db) {
   Opened o;
   const auto existing = check_compatible(cp);
   fs::create_directories(cp.output);
   o.lock = std::make_unique<CampaignLock>(cp.output / "campaign.lock");
-  o.db = std::make_unique<Database>(cp.database(), true);
+  o.db = std::make_unique<Database>(db, true);
   insert_cases(*o.db, cp, existing);
   o.merged = collect_results(cp, *o.db);
   o.rows = read_rows(*o.db);
@@ -265,11 +268,36 @@ std::optional<std::map<std::string, std::string>> slurm_states(const Campaign& c
   return states;
 }
 
+// A dry run changes nothing of the campaign's state (issue 34, defect 19):
+// it plans on a copy of the database (none when there is none yet), removed
+// when it ends, so "look first, then edit the campaign" stays possible.
+class ScratchDatabase {
+ public:
+  explicit ScratchDatabase(const Campaign& cp)
+      : path_(fs::temp_directory_path() / fmt::format("dragdem-dry-run-{}-{}.sqlite", ::getpid(), cp.name)) {
+    std::error_code ec;
+    fs::remove(path_, ec);
+    if (fs::exists(cp.database())) fs::copy_file(cp.database(), path_);
+  }
+  ~ScratchDatabase() {
+    std::error_code ec;
+    for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(path_.string() + suffix, ec);
+  }
+  ScratchDatabase(const ScratchDatabase&) = delete;
+  ScratchDatabase& operator=(const ScratchDatabase&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
 int submit_slurm(const fs::path& campaign_file, const SlurmOptions& opt) {
   const auto cp = load_campaign(campaign_file);
   check_script_values(cp, opt);  // before the database or a script is written
   const auto reusable = find_reusable(cp);  // before anything is written
-  auto o = open_and_collect(cp);
+  std::optional<ScratchDatabase> scratch;
+  if (opt.dry_run) scratch.emplace(cp);
+  auto o = open_and_collect(cp, scratch ? scratch->path() : cp.database());
   const auto slurm = slurm_states(cp);
   if (!slurm && !opt.dry_run) throw Error("dragdem sweep --slurm: squeue cannot be run here (is Slurm installed?)");
   std::set<std::string> active;
@@ -312,7 +340,7 @@ int submit_slurm(const fs::path& campaign_file, const SlurmOptions& opt) {
 
 int collect_slurm(const fs::path& campaign_file, bool show_status) {
   const auto cp = load_campaign(campaign_file);
-  auto o = open_and_collect(cp);
+  auto o = open_and_collect(cp, cp.database());
   fmt::print("[sweep] {}: collected {} done and {} failed case{}\n", cp.name, o.merged.done, o.merged.failed,
              o.merged.done + o.merged.failed == 1 ? "" : "s");
   if (show_status) print_status(cp, o.rows, slurm_states(cp));

@@ -275,6 +275,12 @@ TEST_F(Slurm, DryRunWritesTheScriptsAndSubmitsNothing) {
     if (e.path().extension() == ".sh") ++scripts;
   EXPECT_EQ(scripts, 2);
   EXPECT_FALSE(fs::exists(dir / "out" / "slurm" / "jobs.tsv"));
+  // Issue 34, defect 19: a dry run changes nothing, so the campaign can be edited after a look.
+  EXPECT_FALSE(fs::exists(dir / "out" / "campaign.sqlite")) << "a dry run wrote the database";
+  io::write_file_atomically(f, std::regex_replace(slurp(f), std::regex(R"(\nmu = \[[^\]]*\])"), "\nmu = [0.3]"));
+  const auto again = ::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(again) && WEXITSTATUS(again) == 0);
+  EXPECT_FALSE(fs::exists(dir / "out" / "campaign.sqlite"));
 }
 
 TEST_F(Slurm, SubmittingAgainTakesOnlyUnfinishedAndFailedCasesNotQueuedOnes) {
