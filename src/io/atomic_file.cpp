@@ -199,6 +199,12 @@ std::string read_file(const std::filesystem::path& path) {
     ::close(fd);
     throw Error(fmt::format("cannot read '{}': {}", path.string(), errno_text(err)));
   }
+  // A device or a pipe has no end to read to (/dev/zero would fill memory):
+  // every file dragdem reads is a regular file of a known size.
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw Error(fmt::format("cannot read '{}': not a regular file (a device, a pipe or a socket)", path.string()));
+  }
   std::string out;
   if (st.st_size > 0) out.reserve(static_cast<std::size_t>(st.st_size));
   char chunk[1 << 16];

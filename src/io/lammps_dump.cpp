@@ -199,6 +199,12 @@ class DumpParser {
     require_line("the number of atoms");
     const std::int64_t n = integer(first_word(), "number of atoms");
     if (n < 0) fail("negative number of atoms");
+    // Every atom takes a line of at least two bytes: a count the rest of the
+    // file cannot hold is refused before anything is allocated for it.
+    if (static_cast<std::uint64_t>(n) > (text_.size() - std::min(pos_, text_.size())) / 2)
+      fail(fmt::format("the header says {} atoms, more than the {} bytes left in the file can hold (a corrupt or "
+                       "truncated dump?)",
+                       n, text_.size() - std::min(pos_, text_.size())));
     expect_item("BOX BOUNDS");
     const auto words = split_ws(line_.substr(16));
     for (auto w : words)

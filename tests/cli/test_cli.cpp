@@ -744,6 +744,22 @@ TEST_F(Cli, EveryNumberOptionIsRangeCheckedNamingTheOption) {
   EXPECT_EQ(tree(), (std::set<std::string>{"c.toml", "s.toml"}));
 }
 
+// Issue 34, defect 17: /dev/zero as a bed, a data file or a configuration is
+// refused at once, naming it (it grew to gigabytes and ignored SIGTERM).
+TEST_F(Cli, ADeviceIsRefusedAtOnceAsEveryInput) {
+  put("c.toml", tiny());
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"run", "c.toml", "--bed", "/dev/zero", "-q"},
+           {"import", "/dev/zero", "--grain-types", "1", "--intruder-types", "3", "-o", "b.ckpt"},
+           {"config", "/dev/zero"},
+           {"prepare", "/dev/zero", "-o", "b.ckpt"}}) {
+    SCOPED_TRACE(args[0]);
+    const auto r = dragdem::testing::run_in(work, DRAGDEM_CLI, args, work.parent_path() / "dev.txt", 20);
+    EXPECT_TRUE(rejected(r, {"/dev/zero", "not a regular file"})) << r;
+  }
+  EXPECT_EQ(tree(), (std::set<std::string>{"c.toml"}));
+}
+
 // ---------------------------------------------------------------- --help
 
 TEST_F(Cli, HelpOfEverySubcommandMentionsEveryOption) {

@@ -99,6 +99,22 @@ TEST_F(AtomicFile, FailsInsideProc) {
   EXPECT_FALSE(std::filesystem::exists(target));
 }
 
+// Issue 34, defect 17: every reader goes through read_file, which refuses a
+// device or a pipe at once instead of reading /dev/zero until memory runs out.
+TEST_F(AtomicFile, ReadersRefuseADeviceAtOnce) {
+  for (const char* device : {"/dev/zero", "/dev/null"}) {
+    for (auto read : {&read_file, &read_text_file}) {
+      try {
+        (void)read(device);
+        FAIL() << "read " << device;
+      } catch (const Error& e) {
+        EXPECT_THAT(e.what(), HasSubstr(device));
+        EXPECT_THAT(e.what(), HasSubstr("not a regular file"));
+      }
+    }
+  }
+}
+
 TEST_F(AtomicFile, TargetIsADirectoryKeepsItAndLeavesNoTemporary) {
   std::filesystem::create_directory(dir / "sub");
   spit(dir / "sub" / "inside", "keep");

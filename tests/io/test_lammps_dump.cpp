@@ -78,6 +78,21 @@ void expect_frame(const DumpFrameData& f, const Disks& d, std::int64_t step, dou
 
 class DumpTest : public iotest::TempDirTest {};
 
+// Issue 34, defect 17: a header that claims more atoms than the file holds
+// is refused before anything is allocated for them (it was std::bad_alloc).
+TEST_F(DumpTest, AnAtomCountTheFileCannotHoldIsRefusedBeforeAllocating) {
+  spit(dir / "huge.lammpstrj",
+       "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n99999999999999\nITEM: BOX BOUNDS pp ff pp\n0 1\n0 1\n-0.5 0.5\n"
+       "ITEM: ATOMS id type x y\n1 1 0.5 0.5\n");
+  try {
+    (void)read_dump_frames(dir / "huge.lammpstrj");
+    FAIL() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("huge.lammpstrj"));
+    EXPECT_THAT(e.what(), HasSubstr("99999999999999 atoms"));
+  }
+}
+
 TEST_F(DumpTest, HeaderIsWhatOvitoExpects) {
   const Disks d(3, 1);
   const auto path = dir / "snap.dump";
