@@ -3,6 +3,7 @@ files, one engine shared by threads, one run's stop, and the argument and
 configuration checks the command line makes."""
 import os
 import random
+import sqlite3
 import subprocess
 import sys
 import textwrap
@@ -277,3 +278,22 @@ def test_a_resume_takes_no_configuration_and_no_edits(tiny_toml, tmp_path, cli):
     assert str(e.value) == expected
     config.write_text(original)
     assert dragdem.run(resume=out).summary["status"] == "ok"
+
+
+# --- open_campaign's path (defect 11) -----------------------------------------
+
+@pytest.mark.parametrize("name", ["a#b", "a?mode=rwc", "100%done", "plain"])
+def test_open_campaign_takes_any_path_read_only(tmp_path, name):
+    d = tmp_path / name
+    d.mkdir()
+    db = d / "campaign.sqlite"
+    con = sqlite3.connect(db)
+    con.executescript("CREATE TABLE cases(id INTEGER PRIMARY KEY, status TEXT); INSERT INTO cases VALUES(1, 'done');")
+    con.commit()
+    con.close()
+    before = sorted(p.name for p in tmp_path.rglob("*"))
+    assert list(dragdem.open_campaign(db).cases["status"]) == ["done"]
+    assert sorted(p.name for p in tmp_path.rglob("*")) == before, "stray files"
+    (d / "junk.sqlite").write_text("not a database at all\n")
+    with pytest.raises(dragdem.Error, match="not a campaign database"):
+        dragdem.open_campaign(d / "junk.sqlite").cases
