@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 #include "core/error.hpp"
@@ -47,30 +48,33 @@ bool signed_once(std::string_view text) {
 
 }  // namespace
 
-double parse_number_option(std::string_view text, const std::string& option, double lo, double hi) {
-  double v = 0;
+namespace {
+
+// The whole text as a T in [lo, hi] (a finite one, for doubles); `kind` names what was expected.
+template <class T>
+T parse_option(std::string_view text, const std::string& option, T lo, T hi, const char* kind) {
+  T v{};
   std::string_view t = text;
   if (!t.empty() && t.front() == '+') t.remove_prefix(1);
   const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
   const bool whole = signed_once(text) && end == t.data() + t.size();
   if (!whole || (ec != std::errc{} && ec != std::errc::result_out_of_range))
-    throw Error(fmt::format("{} {}: expected a number in [{}, {}]", option, shown(text), lo, hi));
-  if (ec == std::errc::result_out_of_range || !std::isfinite(v) || v < lo || v > hi)
-    throw Error(fmt::format("{} {}: out of range: expected a number in [{}, {}]", option, shown(text), lo, hi));
+    throw Error(fmt::format("{} {}: expected {} in [{}, {}]", option, shown(text), kind, lo, hi));
+  bool finite = true;
+  if constexpr (std::is_floating_point_v<T>) finite = std::isfinite(v);
+  if (ec == std::errc::result_out_of_range || !finite || v < lo || v > hi)
+    throw Error(fmt::format("{} {}: out of range: expected {} in [{}, {}]", option, shown(text), kind, lo, hi));
   return v;
 }
 
+}  // namespace
+
+double parse_number_option(std::string_view text, const std::string& option, double lo, double hi) {
+  return parse_option<double>(text, option, lo, hi, "a number");
+}
+
 std::int64_t parse_integer_option(std::string_view text, const std::string& option, std::int64_t lo, std::int64_t hi) {
-  std::int64_t v = 0;
-  std::string_view t = text;
-  if (!t.empty() && t.front() == '+') t.remove_prefix(1);
-  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-  const bool whole = signed_once(text) && end == t.data() + t.size();
-  if (!whole || (ec != std::errc{} && ec != std::errc::result_out_of_range))
-    throw Error(fmt::format("{} {}: expected an integer in [{}, {}]", option, shown(text), lo, hi));
-  if (ec == std::errc::result_out_of_range || v < lo || v > hi)
-    throw Error(fmt::format("{} {}: out of range: expected an integer in [{}, {}]", option, shown(text), lo, hi));
-  return v;
+  return parse_option<std::int64_t>(text, option, lo, hi, "an integer");
 }
 
 std::int64_t parse_duration_option(std::string_view text, const std::string& option) {

@@ -26,6 +26,7 @@
 
 #include "../support/command.hpp"
 #include "../support/temp_dir.hpp"
+#include "../support/tiny_config.hpp"
 #include "../support/text.hpp"
 
 namespace fs = std::filesystem;
@@ -47,26 +48,7 @@ const std::vector<std::string> kNumericKeys = {
 const std::vector<std::string> kOptionalKeys = {"intruder.x", "intruder.y"};
 const std::vector<std::string> kExtremes = {"0", "-1", "nan", "inf", "1e-30", "1e30"};
 
-// A bed of 60 grains in a 12 d box, settled for 2 time units (not to rest:
-// allowed), and a 0.2 d drag of a disk of diameter 2.
-const char* kBase = R"([run]
-name = "keys"
-threads = 1
-[bed]
-width = 12
-grains = 60
-settle_max_time = 2
-allow_unsettled = true
-cache = ""
-[intruder]
-shape = "S3"
-length_x = 2
-length_y = 2
-depth = 2
-travel = 0.2
-[output]
-progress_every = 0
-)";
+const std::string kBase = dragdem::testing::tiny_config("keys");
 
 using dragdem::testing::quote;
 using dragdem::testing::slurp;

@@ -18,6 +18,7 @@
 #include "../support/command.hpp"
 #include "../support/temp_dir.hpp"
 #include "../support/text.hpp"
+#include "../support/tiny_config.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -27,29 +28,10 @@ namespace {
 using Result = dragdem::testing::CommandResult;
 using dragdem::testing::slurp;
 
-// 60 grains in a 12 d box, a 0.2 d drag: well under a second. Every frame
-// output is on, so that every file a run can write is written.
-const char* kTiny = R"([run]
-name = "tiny"
-threads = 1
-[bed]
-width = 12
-grains = 60
-settle_max_time = 2
-allow_unsettled = true
-cache = ""
-[intruder]
-shape = "S3"
-length_x = 2
-length_y = 2
-depth = 2
-travel = 0.2
-[output]
-progress_every = 0
-dump_every = 200
-vtk_every = 400
-contacts_every = 400
-)";
+// The tiny run with every frame output on, so that every file a run can
+// write is written.
+const std::string kTiny =
+    dragdem::testing::tiny_config("tiny", "dump_every = 200\nvtk_every = 400\ncontacts_every = 400\n");
 
 class Outputs : public ::testing::Test {
  protected:
