@@ -5,7 +5,8 @@
 // a user can run the same drag in both codes side by side. See
 // docs/lammps-export.md.
 //
-// Writes into `dir` (created if missing; existing files replaced):
+// Writes into `dir` (created if missing; existing files replaced: the command
+// line refuses them without --force, before calling this):
 //   bed.data   LAMMPS data file, atom_style sphere, with a Velocities section:
 //              type 1 = grains, 2 = wall disks, 3 = intruder disks; ids =
 //              dragdem ids + 1; masses exactly dragdem's (density column =
