@@ -227,7 +227,11 @@ void refuse_edited_config(const fs::path& dir, const config::Config& ran) {
   const fs::path file = dir / "config.toml";
   if (!fs::exists(file)) return;
   auto on_disk = config::load_config(file);
-  on_disk.run.output = ran.run.output;  // the directory may have moved since
+  // What does not change the results: where the directory is now, the threads,
+  // how often progress is printed (a quiet resume sets it to 0 in its checkpoints).
+  on_disk.run.output = ran.run.output;
+  on_disk.run.threads = ran.run.threads;
+  on_disk.output.progress_every = ran.output.progress_every;
   const auto keys = config::differing_keys(ran, on_disk);
   if (keys.empty()) return;
   throw Error(fmt::format("--resume {}: {} was edited since the run started ({} differ{} from the checkpoint's "

@@ -1,6 +1,7 @@
 """Issue 34's classes from Python: the command line's rules for writing
 files, one engine shared by threads, one run's stop, and the argument and
 configuration checks the command line makes."""
+import json
 import os
 import random
 import sqlite3
@@ -261,6 +262,10 @@ def test_argument_types_are_checked_before_any_work(tiny_toml, tmp_path, kwargs)
 
 
 def test_a_resume_takes_no_configuration_and_no_edits(tiny_toml, tmp_path, cli):
+    # Progress lines on: a quiet resume turns them off in its own checkpoints, which is no edit.
+    loud = tmp_path / "loud.toml"
+    loud.write_text(tiny_toml.read_text().replace("progress_every = 0", "progress_every = 5"))
+    tiny_toml = loud
     out = tmp_path / "r"
     def progress(p):
         raise RuntimeError("stop")
@@ -277,7 +282,11 @@ def test_a_resume_takes_no_configuration_and_no_edits(tiny_toml, tmp_path, cli):
         dragdem.run(resume=out)
     assert str(e.value) == expected
     config.write_text(original)
-    assert dragdem.run(resume=out).summary["status"] == "ok"
+    # A quiet resume stopped again, and resumed again: its own checkpoint is no edit.
+    with pytest.raises(RuntimeError):
+        dragdem.run(resume=out, progress=progress, callback_every=0, quiet=True)
+    run_cli(cli, "run", "--resume", out, "-q")
+    assert json.loads((out / "summary.json").read_text())["status"] == "ok"
 
 
 # --- open_campaign's path (defect 11) -----------------------------------------
