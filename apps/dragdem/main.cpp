@@ -432,19 +432,16 @@ struct SnapshotCommand {
     app->add_option("-o,--out", out, "directory for the images (default: RUN_DIR/snapshots)");
     app->add_option("--time", req.times,
                     "render the dump frame nearest this time in sqrt(d/g) since the drag started into "
-                    "snapshot_t<T>.png (repeatable; needs output.dump_every > 0)")
-        ->check(number_in(0, 1e15));
+                    "snapshot_t<T>.png (repeatable; needs output.dump_every > 0)");
     window_opt = app->add_option("--window", window,
                                  "half-width in d of the region around the intruder (default: 30, at "
-                                 "most half the box width)")
-                     ->check(number_in(0.5, 1e6));
+                                 "most half the box width)");
     app->add_option("--width", req.options.width_px, "image width in pixels (default 1200)");
     app->add_flag("--forces", req.options.forces,
                   "draw the force chains over the bed, line width by normal force (the final state only)");
     vmax_opt = app->add_option("--vmax", vmax,
                                "speed at the top of the colour scale in sqrt(g d) (default: the "
-                               "intruder speed, else the grains' 99th percentile)")
-                   ->check(number_in(1e-9, 1e9));
+                               "intruder speed, else the grains' 99th percentile)");
   }
 
   int act() {

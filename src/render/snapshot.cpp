@@ -465,9 +465,14 @@ std::string snapshot_name(double t) { return fmt::format("snapshot_t{}.png", t);
 
 namespace {
 
+constexpr double kMinWindow = 0.5;
+
 void validate(const SnapshotOptions& o) {
+  // Below half a grain the view's scale overflows (1e-300 gave cairo's "invalid matrix").
   if (o.window && !(std::isfinite(*o.window) && *o.window > 0))
     throw Error(fmt::format("--window {}: expected a half-width > 0 (in d)", *o.window));
+  if (o.window && *o.window < kMinWindow)
+    throw Error(fmt::format("--window {}: expected a half-width of at least {} d (half a grain)", *o.window, kMinWindow));
   if (o.width_px < 64 || o.width_px > 10000)
     throw Error(fmt::format("--width {}: expected an image width in 64..10000 pixels", o.width_px));
   if (o.vmax && !(std::isfinite(*o.vmax) && *o.vmax > 0))
