@@ -16,12 +16,14 @@
 #include <vector>
 
 #include "CLI/CLI.hpp"
+#include "config/cli_numbers.hpp"
 #include "config/config.hpp"
 #include "core/error.hpp"
 #include "core/version.hpp"
 #include "fmt/format.h"
 #include "fmt/ranges.h"
 #include "io/checkpoint.hpp"
+#include "io/output_guard.hpp"
 #include "campaign/estimate.hpp"
 #include "campaign/reuse.hpp"
 #include "campaign/slurm.hpp"
@@ -41,25 +43,46 @@ using namespace dragdem;
 
 namespace {
 
+// An option checked by one of config/cli_numbers' parsers before CLI11
+// converts it, so its message is theirs (CLI11 puts the option's name in
+// front: the parser is given none).
+template <class Parse>
+CLI::Validator checked_by(Parse parse, const std::string& what) {
+  return CLI::Validator(
+      [parse](std::string& text) {
+        try {
+          parse(text);
+          return std::string();
+        } catch (const Error& e) {
+          return std::string(e.what()).substr(1);  // the space after the empty name
+        }
+      },
+      what);
+}
+
+CLI::Validator number_in(double lo, double hi) {
+  return checked_by([lo, hi](const std::string& t) { config::parse_number_option(t, "", lo, hi); },
+                    fmt::format("in [{}, {}]", lo, hi));
+}
+
 struct Common {
   std::string config;
   std::vector<std::string> sets;
-  int threads = -1;
+  std::optional<long long> threads;  // checked by config::set_run_threads, as Python's threads= is
   bool quiet = false;
 };
 
 void add_common(CLI::App* app, Common& c) {
   app->add_option("config", c.config, "configuration file (TOML); see examples/demo.toml")->required()->check(CLI::ExistingFile);
   app->add_option("--set", c.sets, "override one key, e.g. --set intruder.velocity=5 (repeatable)");
-  app->add_option("-j,--threads", c.threads, "OpenMP threads (default: run.threads, 0 = all cores)")
-      ->check(CLI::Range(0, 1024));
+  app->add_option("-j,--threads", c.threads, "OpenMP threads (default: run.threads, 0 = all cores)");
   app->add_flag("-q,--quiet", c.quiet, "no progress lines");
 }
 
 config::Config load(const Common& c) {
   auto cfg = config::load_config(c.config);
   config::apply_overrides(cfg, c.sets);
-  if (c.threads >= 0) cfg.run.threads = c.threads;
+  if (c.threads) config::set_run_threads(cfg, *c.threads, "-j");
   return cfg;
 }
 
@@ -115,8 +138,7 @@ struct RunCommand {
     // CONFIG is optional here (--resume needs none), so not add_common.
     app->add_option("config", opts.config, "configuration file (TOML); see examples/demo.toml")->check(CLI::ExistingFile);
     app->add_option("--set", opts.sets, "override one key, e.g. --set intruder.velocity=5 (repeatable)");
-    app->add_option("-j,--threads", opts.threads, "OpenMP threads (default: run.threads, 0 = all cores)")
-        ->check(CLI::Range(0, 1024));
+    app->add_option("-j,--threads", opts.threads, "OpenMP threads (default: run.threads, 0 = all cores)");
     app->add_flag("-q,--quiet", opts.quiet, "no progress lines");
     app->add_option("--resume", resume,
                     "continue the interrupted run in this directory from its checkpoint.ckpt, exactly as if it had "
@@ -156,11 +178,13 @@ struct PrepareCommand {
   CLI::App* app = nullptr;
   Common opts;
   std::string out;
+  bool force = false;
 
   void add(CLI::App& parent) {
     app = parent.add_subcommand("prepare", "pour and settle a bed around the intruder and save it as a checkpoint");
     add_common(app, opts);
     app->add_option("-o,--output", out, "bed checkpoint to write (default: the bed cache, bed.cache)");
+    app->add_flag("--force", force, "replace the file -o names if it exists (refused without it)");
   }
 
   int act() const {
@@ -168,6 +192,8 @@ struct PrepareCommand {
     fs::path file = out.empty() ? fs::path(cfg.bed.cache.empty() ? "." : cfg.bed.cache) /
                                       fmt::format("bed-{}.ckpt", run::bed_key(cfg))
                                 : fs::path(out);
+    // The cache's own entry is the cache's to replace; a file the user names is theirs.
+    if (!out.empty()) io::check_output(file, {opts.config, cfg.bed.file}, force, "--force");
     io::require_writable_directory(file);  // before the pour, which may take minutes
     run::PrepareOptions po;
     po.quiet = opts.quiet;
@@ -182,7 +208,7 @@ struct ImportCommand {
   CLI::App* app = nullptr;
   std::string file, out;
   std::vector<int> grain_types, wall_types, intruder_types;
-  bool quiet = false;
+  bool quiet = false, force = false;
 
   void add(CLI::App& parent) {
     app = parent.add_subcommand("import", "turn a LAMMPS data file (atom_style sphere, 2D) into a bed checkpoint");
@@ -192,9 +218,11 @@ struct ImportCommand {
     app->add_option("--wall-types", wall_types, "atom types that are fixed wall disks");
     app->add_option("--intruder-types", intruder_types, "atom types that are the intruder's surface disks")->required();
     app->add_flag("-q,--quiet", quiet, "no messages");
+    app->add_flag("--force", force, "replace the checkpoint -o names if it exists (refused without it)");
   }
 
   int act() const {
+    io::check_output(out, {file}, force, "--force");
     const auto ck = run::import_bed(file, {grain_types, wall_types, intruder_types}, quiet);
     io::write_checkpoint(out, ck);
     fmt::print("bed written to {}\n", out);
@@ -227,7 +255,7 @@ struct SweepCommand {
     app->add_option("--ns-per-grain-step", est_opt.ns_per_grain_step,
                     "speed of one case on one thread for --estimate and --slurm's time limits (default 45, measured "
                     "on the reference bed)")
-        ->check(CLI::PositiveNumber);
+        ->check(number_in(1e-6, 1e9));
     add_slurm(app);
   }
 
@@ -238,13 +266,15 @@ struct SweepCommand {
     a->add_option("--partition", slurm_opt.partition, "--slurm: sbatch --partition")->group(g);
     a->add_option("--account", slurm_opt.account, "--slurm: sbatch --account")->group(g);
     a->add_option("--time", slurm_opt.time, "--slurm: the longest time limit a task asks for (default 24:00:00); "
-                                            "longer cases checkpoint and requeue themselves")->group(g);
+                                            "longer cases checkpoint and requeue themselves")
+        ->check(checked_by([](const std::string& t) { config::parse_duration_option(t, ""); }, "a Slurm time"))
+        ->group(g);
     a->add_option("--cpus-per-task", slurm_opt.cpus_per_task, "--slurm: threads of each case (default: "
                                                                "campaign.threads_per_case)")
         ->check(CLI::Range(1, 1024))->group(g);
     a->add_option("--extra", slurm_opt.extra, "--slurm: more sbatch options, e.g. '--qos=long --mem=4G'")->group(g);
     a->add_option("--margin", slurm_opt.margin, "--slurm: the estimated run times this is the time limit (default 1.5)")
-        ->check(CLI::Range(1.0, 100.0))->group(g);
+        ->check(number_in(1.0, 100.0))->group(g);
     a->add_option("--signal-before", slurm_opt.signal_before, "--slurm: seconds before the time limit a task is "
                                                                "warned to checkpoint (default: half the limit, at most 600)")
         ->check(CLI::Range(1, 86400))->group(g);
@@ -337,6 +367,7 @@ struct ExportCommand {
   Common opts;
   std::string bed, out;
   std::int64_t steps = -1;
+  bool force = false;
 
   void add(CLI::App& parent) {
     app = parent.add_subcommand("export-lammps", "write a LAMMPS data file and input script that run the same drag "
@@ -346,10 +377,18 @@ struct ExportCommand {
         ->check(CLI::ExistingFile);
     app->add_option("-o,--output", out, "directory for bed.data and in.drag")->required();
     app->add_option("--steps", steps, "steps of the LAMMPS run (default: the whole travel)");
+    app->add_flag("--force", force, "replace bed.data, bed.mass and in.drag if the directory has them (refused "
+                                    "without it)");
   }
 
   int act() const {
     const auto cfg = load(opts);
+    // Refused before a bed is poured, which may take minutes.
+    if (cfg.intruder.surface == body::SurfaceKind::Exact)
+      throw Error("export-lammps: intruder.surface = \"exact\": LAMMPS's granular pair styles cannot represent an "
+                  "exact surface; export a configuration with intruder.surface = \"particles\"");
+    for (const char* name : {"bed.data", "bed.mass", "in.drag"})
+      io::check_output(fs::path(out) / name, {opts.config, bed, cfg.bed.file}, force, "--force");
     run::RunOptions o;
     if (!bed.empty()) o.bed = bed;
     o.quiet = opts.quiet;

@@ -171,7 +171,7 @@ const std::vector<Field>& fields() {
     v.push_back(string("run", "output", {}, true, [](Config& c) -> std::string& { return c.run.output; }));
     v.push_back(integer<std::uint64_t>("run", "seed", 0, std::numeric_limits<std::int64_t>::max(),
                                        [](Config& c) -> std::uint64_t& { return c.run.seed; }));
-    v.push_back(integer<int>("run", "threads", 0, 1024, [](Config& c) -> int& { return c.run.threads; }));
+    v.push_back(integer<int>("run", "threads", 0, kMaxThreads, [](Config& c) -> int& { return c.run.threads; }));
     // [material]
     v.push_back(number("material", "kn", 0, kInf, true, [](Config& c) -> double& { return c.material.contact.kn; }));
     v.push_back(number("material", "kt", 0, kInf, true, [](Config& c) -> double& { return c.material.contact.kt; }));
@@ -224,7 +224,7 @@ const std::vector<Field>& fields() {
     v.push_back(number("intruder", "depth", 0, kInf, false, [](Config& c) -> double& { return c.intruder.depth; }));
     v.push_back(optional_number("intruder", "y", 0, kInf, [](Config& c) -> std::optional<double>& { return c.intruder.y; }));
     v.push_back(optional_number("intruder", "x", 0, kInf, [](Config& c) -> std::optional<double>& { return c.intruder.x; }));
-    v.push_back(number("intruder", "velocity", 0, 1000, true, [](Config& c) -> double& { return c.intruder.velocity; }));
+    v.push_back(number("intruder", "velocity", 0, kMaxVelocity, true, [](Config& c) -> double& { return c.intruder.velocity; }));
     v.push_back(number("intruder", "travel", 0, kInf, true, [](Config& c) -> double& { return c.intruder.travel; }));
     v.push_back(number("intruder", "target_error", 0, 1, false, [](Config& c) -> double& { return c.intruder.target_error; }));
     v.push_back(number("intruder", "min_travel", 0, kInf, false, [](Config& c) -> double& { return c.intruder.min_travel; }));
@@ -403,11 +403,59 @@ Config parse_config(const std::string& text, const std::string& source) {
 }
 
 Config load_config(const std::filesystem::path& file) {
+  // A directory reads as an empty file (every default), a device forever:
+  // only a regular file of a configuration's size is one.
+  std::error_code ec;
+  const auto st = std::filesystem::status(file, ec);
+  if (std::filesystem::is_directory(st))
+    throw Error(fmt::format("'{}' is a directory, not a configuration file", file.string()));
+  if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
+    throw Error(fmt::format("'{}' is not a regular file (a device or a pipe?), not a configuration file", file.string()));
+  if (std::filesystem::exists(st) && std::filesystem::file_size(file, ec) > (std::uintmax_t{16} << 20))
+    throw Error(fmt::format("'{}' is larger than 16 MiB: not a configuration file", file.string()));
   std::ifstream in(file);
   if (!in) throw Error(fmt::format("cannot open configuration file '{}'", file.string()));
   std::stringstream ss;
   ss << in.rdbuf();
   return parse_config(ss.str(), file.string());
+}
+
+void set_run_threads(Config& c, long long threads, const std::string& what) {
+  if (threads < 0 || threads > kMaxThreads)
+    throw Error(fmt::format("{} = {}: expected an integer in [0, {}] (OpenMP threads, as run.threads; 0: all cores)",
+                            what, threads, kMaxThreads));
+  c.run.threads = static_cast<int>(threads);
+}
+
+namespace {
+// "section.key" -> its value's text, as to_toml writes them.
+std::vector<std::pair<std::string, std::string>> resolved_values(const Config& c) {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::istringstream in(to_toml(c));
+  std::string line, section;
+  while (std::getline(in, line)) {
+    if (line.size() > 2 && line.front() == '[') section = line.substr(1, line.find(']') - 1);
+    const auto eq = line.find(" = ");
+    if (line.empty() || line.front() == '#' || line.front() == '[' || eq == std::string::npos) continue;
+    out.emplace_back(section + "." + line.substr(0, eq), line.substr(eq + 3));
+  }
+  return out;
+}
+}  // namespace
+
+std::vector<std::string> differing_keys(const Config& a, const Config& b) {
+  const auto va = resolved_values(a), vb = resolved_values(b);
+  const auto value_in = [](const auto& values, const std::string& key) -> const std::string* {
+    for (const auto& kv : values)
+      if (kv.first == key) return &kv.second;
+    return nullptr;
+  };
+  std::vector<std::string> keys;
+  for (const auto& kv : va)
+    if (const auto* v = value_in(vb, kv.first); v == nullptr || *v != kv.second) keys.push_back(kv.first);
+  for (const auto& kv : vb)
+    if (value_in(va, kv.first) == nullptr) keys.push_back(kv.first);
+  return keys;
 }
 
 std::string to_toml(const Config& c) {

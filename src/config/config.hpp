@@ -118,6 +118,11 @@ struct Config {
   std::string source;  // file it came from, for messages
 };
 
+// The bounds of intruder.velocity's and run.threads' checks, for the callers
+// that set them outside a file (-j, Python's threads=, Engine.set_intruder_velocity).
+inline constexpr double kMaxVelocity = 1000;
+inline constexpr int kMaxThreads = 1024;
+
 // Parses and validates; throws dragdem::Error naming the file, key, value
 // and what was expected. Relative paths stay relative to the working directory.
 Config parse_config(const std::string& toml_text, const std::string& source_name);
@@ -129,6 +134,14 @@ std::string to_toml(const Config& c);
 // them before the configuration is validated, so their order does not matter.
 void apply_overrides(Config& c, const std::vector<std::string>& assignments);
 void apply_override(Config& c, const std::string& assignment);
+
+// run.threads from outside a file (-j, Python's threads=, Config.threads),
+// checked as the key is: Error naming `what` outside [0, kMaxThreads].
+void set_run_threads(Config& c, long long threads, const std::string& what);
+
+// The keys ("section.key") whose resolved values differ between a and b, in
+// to_toml's order; for a resume that finds its configuration edited.
+std::vector<std::string> differing_keys(const Config& a, const Config& b);
 
 // Levenshtein distance, for "did you mean" suggestions.
 std::size_t edit_distance(const std::string& a, const std::string& b);

@@ -68,7 +68,9 @@ TEST(SlurmTime, ParsesSlurmsFormatsAndRefusesOthersNamingTheOption) {
   EXPECT_EQ(parse_slurm_time("1-02:03:04", "--time"), 86400 + 7384);
   EXPECT_EQ(format_slurm_time(3600), "01:00:00");
   EXPECT_EQ(format_slurm_time(86400 + 7384), "1-02:03:04");
-  for (const char* bad : {"", "abc", "1h", "0", "-5", "1:2:3:4"}) {
+  // Issue 34, defect 16: the last two wrapped to 10:59:44 and said "stol".
+  for (const char* bad : {"", "abc", "1h", "0", "-5", "1:2:3:4", "5124095576030442:00:00", "99999999999999999999",
+                          "1--2", ":5", "5:", "366-00"}) {
     try {
       parse_slurm_time(bad, "--time");
       ADD_FAILURE() << "accepted '" << bad << "'";
@@ -76,6 +78,58 @@ TEST(SlurmTime, ParsesSlurmsFormatsAndRefusesOthersNamingTheOption) {
       EXPECT_THAT(e.what(), HasSubstr("--time")) << bad;
     }
   }
+}
+
+// Issue 34, defect 3: every value that reaches a script. A newline, a
+// space or a quote in an #SBATCH value is refused naming its option (before
+// the database or any script is written); the paths that are quoted keep a
+// quote harmless and refuse only control characters.
+TEST_F(Slurm, NoValueCanEndALineOrAQuoteOfTheScript) {
+  const auto cp = smoke();
+  std::vector<std::size_t> all(cp.cases.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  const std::vector<std::string> bad = {"long\ntouch /tmp/PWNED", "a b", "it's", "x\"y", "back`tick`", "tab\tx",
+                                        "cr\rx", "back\\slash", std::string("nul\0x", 5)};
+  struct Field {
+    const char* option;
+    std::string SlurmOptions::*member;
+  };
+  for (const Field f : {Field{"--partition", &SlurmOptions::partition}, Field{"--account", &SlurmOptions::account},
+                        Field{"--extra", &SlurmOptions::extra}}) {
+    for (const auto& value : bad) {
+      if (std::string(f.option) == "--extra" && value == "a b") continue;  // words of --extra are spaced
+      SCOPED_TRACE(std::string(f.option) + " " + value);
+      SlurmOptions o;
+      o.program = kCli;
+      o.dry_run = true;
+      o.*(f.member) = value;
+      try {
+        plan_slurm(cp, all, o, dir / "scripts", "stamp");
+        ADD_FAILURE() << "accepted";
+      } catch (const Error& e) {
+        EXPECT_THAT(e.what(), HasSubstr(f.option));
+      }
+      EXPECT_THROW(submit_slurm(smoke_file(), o), Error);
+      EXPECT_FALSE(fs::exists(dir / "out")) << "something was written before the refusal";
+    }
+  }
+  // A campaign name that would end the #SBATCH --job-name line.
+  Campaign named = cp;
+  named.name = "smoke\n#SBATCH --uid=0";
+  SlurmOptions o;
+  o.program = kCli;
+  EXPECT_THROW(plan_slurm(named, all, o, dir / "scripts", "stamp"), Error);
+  // Quoted values: a quote in the program's path stays inside its quotes.
+  o.program = "/opt/it's here/dragdem";
+  o.partition = "long";
+  o.extra = "--qos=long --mem 4G";
+  const auto plan = plan_slurm(cp, all, o, dir / "scripts", "stamp");
+  ASSERT_FALSE(plan.cases.empty());
+  EXPECT_THAT(plan.cases[0].text, HasSubstr("DRAGDEM='/opt/it'\\''s here/dragdem'\n"));
+  for (const auto& line : {"#SBATCH --partition=long\n", "#SBATCH --qos=long\n", "#SBATCH --mem 4G\n"})
+    EXPECT_THAT(plan.cases[0].text, HasSubstr(line));
+  o.program = "/opt/new\nline/dragdem";
+  EXPECT_THROW(plan_slurm(cp, all, o, dir / "scripts", "stamp"), Error);
 }
 
 TEST_F(Slurm, TimeLimitsComeFromTheCostModelWithTheMarginAndAreCapped) {
@@ -221,6 +275,12 @@ TEST_F(Slurm, DryRunWritesTheScriptsAndSubmitsNothing) {
     if (e.path().extension() == ".sh") ++scripts;
   EXPECT_EQ(scripts, 2);
   EXPECT_FALSE(fs::exists(dir / "out" / "slurm" / "jobs.tsv"));
+  // Issue 34, defect 19: a dry run changes nothing, so the campaign can be edited after a look.
+  EXPECT_FALSE(fs::exists(dir / "out" / "campaign.sqlite")) << "a dry run wrote the database";
+  io::write_file_atomically(f, std::regex_replace(slurp(f), std::regex(R"(\nmu = \[[^\]]*\])"), "\nmu = [0.3]"));
+  const auto again = ::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(again) && WEXITSTATUS(again) == 0);
+  EXPECT_FALSE(fs::exists(dir / "out" / "campaign.sqlite"));
 }
 
 TEST_F(Slurm, SubmittingAgainTakesOnlyUnfinishedAndFailedCasesNotQueuedOnes) {

@@ -719,6 +719,47 @@ TEST_F(Cli, ImportOfOverlappingDisksIsBadInputNamingTheFile) {
   EXPECT_TRUE(tree().empty());
 }
 
+// Issue 34, defect 16: every number option of the command line is parsed
+// whole, finite and in range, and refused naming the option, before any work.
+TEST_F(Cli, EveryNumberOptionIsRangeCheckedNamingTheOption) {
+  put("c.toml", tiny());
+  put("s.toml", "[campaign]\nname = \"s\"\n");
+  const std::vector<std::vector<std::string>> bad = {
+      {"run", "c.toml", "-j", "99999999999999999999"},
+      {"run", "c.toml", "-j", "-1"},
+      {"snapshot", "nowhere", "--window", "1e-300"},
+      {"snapshot", "nowhere", "--vmax", "nan"},
+      {"snapshot", "nowhere", "--time", "inf"},
+      {"sweep", "s.toml", "--estimate", "--ns-per-grain-step", "1e999"},
+      {"sweep", "s.toml", "--slurm", "--dry-run", "--margin", "1e308"},
+      {"sweep", "s.toml", "--slurm", "--dry-run", "--time", "5124095576030442:00:00"},
+      {"sweep", "s.toml", "--slurm", "--dry-run", "--time", "99999999999999999999"},
+  };
+  for (const auto& args : bad) {
+    SCOPED_TRACE(args[2] + " " + args.back());
+    const auto r = cli(args);
+    EXPECT_TRUE(rejected(r, {args[args.size() - 2]}, kAnyBadInputCode)) << r;
+    EXPECT_THAT(r.output, Not(HasSubstr("stol"))) << r;
+  }
+  EXPECT_EQ(tree(), (std::set<std::string>{"c.toml", "s.toml"}));
+}
+
+// Issue 34, defect 17: /dev/zero as a bed, a data file or a configuration is
+// refused at once, naming it (it grew to gigabytes and ignored SIGTERM).
+TEST_F(Cli, ADeviceIsRefusedAtOnceAsEveryInput) {
+  put("c.toml", tiny());
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"run", "c.toml", "--bed", "/dev/zero", "-q"},
+           {"import", "/dev/zero", "--grain-types", "1", "--intruder-types", "3", "-o", "b.ckpt"},
+           {"config", "/dev/zero"},
+           {"prepare", "/dev/zero", "-o", "b.ckpt"}}) {
+    SCOPED_TRACE(args[0]);
+    const auto r = dragdem::testing::run_in(work, DRAGDEM_CLI, args, work.parent_path() / "dev.txt", 20);
+    EXPECT_TRUE(rejected(r, {"/dev/zero", "not a regular file"})) << r;
+  }
+  EXPECT_EQ(tree(), (std::set<std::string>{"c.toml"}));
+}
+
 // ---------------------------------------------------------------- --help
 
 TEST_F(Cli, HelpOfEverySubcommandMentionsEveryOption) {
