@@ -44,7 +44,8 @@ const std::vector<std::string> kNumericKeys = {
     "time.contact_steps", "time.impact_margin", "time.skin", "time.gravity", "time.max_overlap",
     "output.sample_interval", "output.dump_every", "output.vtk_every", "output.contacts_every",
     "output.checkpoint_every", "output.checkpoint_steps",
-    "output.theta_bins", "output.stats_bin", "output.progress_every"};
+    "output.theta_bins", "output.stats_bin", "output.progress_every", "fields.every", "fields.x_min", "fields.x_max",
+    "fields.y_min", "fields.y_max", "fields.spacing", "fields.width", "fields.blocks"};
 const std::vector<std::string> kOptionalKeys = {"intruder.x", "intruder.y"};
 const std::vector<std::string> kExtremes = {"0", "-1", "nan", "inf", "1e-30", "1e30"};
 
