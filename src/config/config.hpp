@@ -48,6 +48,8 @@ struct BedSection {
   double settle_check = 0.5;       // time between settle checks
   double settle_window = 0;        // settled only when every check over this much time passes (0: one check)
   double settle_max_time = 400;    // give up settling after this simulated time
+  double settle_damping = 0;       // per unit time: grain velocities damped during the preparation (0: none)
+  double settle_damping_from = 40, settle_damping_until = 60;  // ... in this window of time since the pour began
   bool allow_unsettled = false;    // use a bed that reached settle_max_time unsettled (a warning, not an error)
   Placement placement = Placement::Poured;
   std::string file;                // an existing bed checkpoint to reuse (skips pouring)

@@ -35,6 +35,9 @@ scene::SettleParams settle_params(const config::Config& c) {
   sp.check_interval = c.bed.settle_check;
   sp.window = c.bed.settle_window;
   sp.max_time = c.bed.settle_max_time;
+  sp.damping = c.bed.settle_damping;
+  sp.damping_from = c.bed.settle_damping_from;
+  sp.damping_until = c.bed.settle_damping_until;
   return sp;
 }
 
@@ -59,6 +62,13 @@ body::ExactOutline exact_outline_of(const config::Config& c) {
 }
 
 namespace {
+
+// A damped preparation makes another bed; the beds prepared before damping existed keep their keys.
+std::string damping_key(const config::Config& c) {
+  if (c.bed.settle_damping <= 0) return "";
+  return fmt::format("|damping {} from {} until {}", c.bed.settle_damping, c.bed.settle_damping_from,
+                     c.bed.settle_damping_until);
+}
 
 std::string hash_key(const std::string& text) {
   std::uint64_t h = 0;
@@ -87,7 +97,7 @@ std::string base_bed_key(const config::Config& c) {
       b.diameter_min, b.diameter_max, b.wall_diameter, b.packing_fraction, b.pour_spacing, b.settle_ke, b.settle_check,
       b.settle_window, b.settle_max_time, m.contact.kn, m.contact.kt, m.contact.gamma_n, m.contact.gamma_t,
       m.contact.mu, m.contact.limit_damping, m.density, integrate::to_string(m.inertia), c.run.seed, c.time.dt,
-      c.time.contact_steps, c.time.impact_margin, c.time.gravity, c.output.sample_interval, c.time.skin));
+      c.time.contact_steps, c.time.impact_margin, c.time.gravity, c.output.sample_interval, c.time.skin) + damping_key(c));
 }
 
 std::string bed_key(const config::Config& c) {
@@ -117,6 +127,7 @@ std::string bed_key(const config::Config& c) {
           ? text
           : fmt::format("{}|{}|{}", text, body::surface_name(c.intruder.surface), c.intruder.corner_radius);
   if (b.settle_window > 0) keyed += fmt::format("|window {}", b.settle_window);
+  keyed += damping_key(c);
   return hash_key(keyed);
 }
 

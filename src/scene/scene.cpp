@@ -270,6 +270,20 @@ Surface free_surface(const Particles& ps, double width, double bin) {
   return s;
 }
 
+namespace {
+
+void damp_grains(engine::Engine& e, double factor) {
+  Particles& ps = e.mutable_particles();
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps.role[i] == Role::Grain) {
+      ps.vx[i] *= factor;
+      ps.vy[i] *= factor;
+      ps.omega[i] *= factor;
+    }
+}
+
+}  // namespace
+
 SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleHooks& hooks) {
   const Particles& ps = e.particles();
   const double grains = static_cast<double>(std::max<std::size_t>(1, ps.count(Role::Grain)));
@@ -284,6 +298,7 @@ SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleHooks&
   // would overflow llround; it means "never settled", as the largest count does.
   const double window = p.window / e.params().dt;
   const auto window_steps = window < 9e18 ? std::llround(window) : std::numeric_limits<std::int64_t>::max();
+  const double damp_factor = std::exp(-p.damping * e.params().dt);
   SettleResult r;
   r.state = hooks.resume.value_or(SettleState{mean_height(), std::nullopt});
   r.time = e.time();
@@ -295,6 +310,7 @@ SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleHooks&
       return r;
     }
     e.step();
+    if (p.damping > 0 && e.time() > p.damping_from && e.time() <= p.damping_until) damp_grains(e, damp_factor);
     if (e.step_count() % steps != 0) continue;
     r.time = e.time();
     r.ke_per_grain = e.kinetic_energy() / grains;
@@ -302,7 +318,9 @@ SettleResult settle(engine::Engine& e, const SettleParams& p, const SettleHooks&
     auto& quiet = r.state.quiet_since;
     const bool still = std::fabs(h - r.state.last_height) < p.height_change;
     r.state.last_height = h;
-    if (!(r.ke_per_grain < p.ke_per_grain && still)) quiet.reset();
+    // While damped the bed is held, not at rest: no check passes before the damping ends.
+    const bool damped = p.damping > 0 && r.time <= p.damping_until;
+    if (damped || !(r.ke_per_grain < p.ke_per_grain && still)) quiet.reset();
     else if (!quiet) quiet = e.step_count();
     if (quiet && e.step_count() - *quiet >= window_steps) {
       r.outcome = SettleOutcome::Settled;

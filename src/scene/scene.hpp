@@ -108,6 +108,14 @@ struct SettleParams {
   // ... at every check over this much time: a deep bed bounces as a whole and
   // passes one check at each turning point (results/paper-box/README.md).
   double window = 0;
+  // Damping during the preparation only: from damping_from to damping_until
+  // (time since the pour began; after the grains have landed, which damping
+  // would slow), after every step each grain's velocity and spin shrink by
+  // exp(-damping dt), which takes the whole-bed bounce away in a few of its
+  // periods; the checks after it are undamped, so "settled" still means at
+  // rest without it. 0: none.
+  double damping = 0;
+  double damping_from = 0, damping_until = 0;
 };
 enum class SettleOutcome { Settled, TimeUp, Stopped };
 // What the checks carry from one to the next, and so what a stopped settle

@@ -680,12 +680,19 @@ TEST_F(Sweep, InsertedBedsShareOnePourAndGridsRunInTheirOrder) {
   EXPECT_EQ(shared, 1u);
   EXPECT_EQ(carved, 2u);
   EXPECT_EQ(pours, 1u) << "the shared bed was poured more than once";
-  for (const auto& e : fs::recursive_directory_iterator(out() / "cases"))
-    if (e.path().filename() == "summary.json")
+  for (const auto& e : fs::recursive_directory_iterator(out() / "cases")) {
+    if (e.path().filename() == "summary.json") {
       EXPECT_EQ(nlohmann::json::parse(slurp(e.path())).at("bed_placement"), "inserted") << e.path();
-  // Grid order: both v = 2 cases start before either v = 1 case (by cost alone, v = 1 would go first).
+    }
+  }
+  // Grid order: both v = 2 cases start before the second v = 1 case (by cost alone both v = 1
+  // cases would go first). One v = 1 case may overtake: a slot runs it rather than idle while
+  // the other carves the second v = 2 bed.
   Db d(db());
   EXPECT_LE(d.real("SELECT max(started) FROM cases WHERE velocity = 2"),
+            d.real("SELECT max(started) FROM cases WHERE velocity = 1"))
+      << r;
+  EXPECT_LE(d.real("SELECT min(started) FROM cases WHERE velocity = 2"),
             d.real("SELECT min(started) FROM cases WHERE velocity = 1"))
       << r;
 }

@@ -39,6 +39,7 @@ const std::vector<std::string> kNumericKeys = {
     "run.seed", "run.threads", "material.kn", "material.kt", "material.gamma_n", "material.gamma_t", "material.mu",
     "material.density", "bed.width", "bed.grains", "bed.diameter_min", "bed.diameter_max", "bed.wall_diameter",
     "bed.packing_fraction", "bed.pour_spacing", "bed.settle_ke", "bed.settle_check", "bed.settle_window", "bed.settle_max_time",
+    "bed.settle_damping", "bed.settle_damping_from", "bed.settle_damping_until",
     "intruder.surface_diameter", "intruder.corner_radius", "intruder.length_x", "intruder.length_y", "intruder.depth", "intruder.velocity",
     "intruder.travel", "intruder.target_error", "intruder.min_travel", "intruder.check_travel", "time.dt",
     "time.contact_steps", "time.impact_margin", "time.skin", "time.gravity", "time.max_overlap",

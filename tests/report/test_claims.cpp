@@ -262,9 +262,13 @@ TEST(ContactClaims, TheToleranceIsThePapersOwnSpread) {
   EXPECT_NE(cs.front().note.find("within 0.033"), std::string::npos) << cs.front().note;
   judge("table1_zeta1", make(Model{}), {}, &cs);
   for (const auto& c : cs) EXPECT_GT(c.mu, 0) << "zeta1 ≈ 1 is claimed for mu > 0 (l. 194)";
-  if (!cs.empty()) EXPECT_NE(cs.front().note.find("within 0.44"), std::string::npos) << cs.front().note;
+  if (!cs.empty()) {
+    EXPECT_NE(cs.front().note.find("within 0.44"), std::string::npos) << cs.front().note;
+  }
   judge("table1_zeta2", make(Model{}), {}, &cs);
-  if (!cs.empty()) EXPECT_NE(cs.front().note.find("within 0.591"), std::string::npos) << cs.front().note;
+  if (!cs.empty()) {
+    EXPECT_NE(cs.front().note.find("within 0.591"), std::string::npos) << cs.front().note;
+  }
   judge("table2_phi", make(Model{}), {}, &cs);
   ASSERT_FALSE(cs.empty());
   EXPECT_NE(cs.front().note.find("within 31.2 %"), std::string::npos) << cs.front().note;

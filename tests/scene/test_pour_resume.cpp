@@ -145,6 +145,31 @@ TEST_F(PourResume, AWindowedSettleWaitsOutItsWindowAndContinuesToTheSameBed) {
   EXPECT_TRUE(state_of(resumed) == state_of(straight)) << "the continued windowed pour differs from the straight one";
 }
 
+// Damping during the preparation (bed.settle_damping): a bed stopped inside
+// the damped window continues to the same bed, none settles while damped,
+// and the bed comes out with the undamped one's surface and packing.
+TEST_F(PourResume, ADampedPourEndsOnTheUndampedBedsSurfaceAndContinuesToTheSameBed) {
+  const auto plain = run::prepare_bed(tiny(), stopping_at({}, {}));
+  auto damped = tiny();
+  // After the grains have landed and packed (started at t = 2, during the fall, it froze this
+  // bed 3 % looser): from 60 % of the undamped bed's settling time, for 4 time units.
+  const double t_plain = plain.meta.at("settle_time").get<double>();
+  damped.bed.settle_damping = 5;
+  damped.bed.settle_damping_from = 0.6 * t_plain;
+  damped.bed.settle_damping_until = 0.6 * t_plain + 4;
+  EXPECT_NE(run::bed_key(damped), run::bed_key(tiny()));
+  const auto straight = run::prepare_bed(damped, stopping_at({}, {}));
+  ASSERT_TRUE(straight.meta.value("settled", false));
+  EXPECT_GT(straight.meta.at("settle_time").get<double>(), damped.bed.settle_damping_until) << "settled while damped";
+  EXPECT_NEAR(straight.meta.at("surface_height").get<double>(), plain.meta.at("surface_height").get<double>(), 0.3);
+  EXPECT_NEAR(straight.meta.at("bulk_packing").get<double>(), plain.meta.at("bulk_packing").get<double>(), 0.02);
+  const fs::path pour = kRoot / "damped.pour.ckpt";
+  const auto inside = std::llround((damped.bed.settle_damping_from + 2) / straight.dt);
+  EXPECT_THROW(run::prepare_bed(damped, stopping_at(inside, pour)), run::Interrupted);
+  const auto resumed = run::prepare_bed(damped, stopping_at({}, pour));
+  EXPECT_TRUE(state_of(resumed) == state_of(straight)) << "a damped pour stopped inside its window went elsewhere";
+}
+
 TEST_F(PourResume, StoringTheBedRemovesItsPourCheckpoint) {
   const fs::path bed = kRoot / "stored" / "bed-x.ckpt";
   fs::create_directories(bed.parent_path());
