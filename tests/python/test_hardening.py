@@ -53,8 +53,8 @@ def test_two_threads_stepping_one_engine_take_turns(tiny_toml):
 
 def test_every_engine_method_from_several_threads_at_random(tiny_toml, tmp_path):
     """A stress test: four threads call every method of one engine at random
-    for about three seconds; nothing crashes, nothing turns NaN, every step
-    is counted once."""
+    for about three seconds (at most 4000 steps each); nothing crashes,
+    nothing turns NaN, every step is counted once."""
     e = _engine(tiny_toml)
     start = e.step_count
     steps = [0] * 4
@@ -67,12 +67,17 @@ def test_every_engine_method_from_several_threads_at_random(tiny_toml, tmp_path)
         lambda k: e.save_checkpoint(str(tmp_path / f"t{k}.ckpt"), force=True),
     ]
 
+    # The steps are capped so that a fast machine does not drive the tiny bed
+    # into a physical failure (CI met an overlap error at step 160212); the
+    # test is about serialised calls, not about the scene surviving any length.
+    step_budget = 4000
+
     def worker(k):
         rng = random.Random(k)
         deadline = time.monotonic() + 3
         try:
             while time.monotonic() < deadline:
-                if rng.random() < 0.3:
+                if rng.random() < 0.3 and steps[k] < step_budget:
                     n = rng.randrange(1, 40)
                     e.step(n)
                     steps[k] += n
