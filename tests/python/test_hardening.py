@@ -259,11 +259,10 @@ def test_a_directory_is_not_a_configuration(tmp_path):
                                     dict(threads=True), dict(progress=3), dict(callback_every="often"),
                                     dict(callback_every=-1), dict(force="yes")])
 def test_argument_types_are_checked_before_any_work(tiny_toml, tmp_path, kwargs):
-    t0 = time.monotonic()
+    # No work means nothing written: a run that had started would have made its directory.
     with pytest.raises(TypeError, match="run: " + next(iter(kwargs))):
         dragdem.run(tiny_toml, **({"output": tmp_path / "r"} | kwargs))
-    assert time.monotonic() - t0 < 0.5
-    assert not (tmp_path / "r").exists()
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_a_resume_takes_no_configuration_and_no_edits(tiny_toml, tmp_path, cli):
