@@ -12,6 +12,8 @@
 #include "bindings.hpp"
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
+#include "observe/void_measure.hpp"
+#include "report/fields_maps.hpp"
 #include "report/report.hpp"
 
 namespace py = pybind11;
@@ -87,9 +89,17 @@ py::dict read_checkpoint(const std::filesystem::path& file) {
   return d;
 }
 
+py::object run_void(const std::filesystem::path& run_dir, double share) {
+  return to_python(observe::void_json(report::run_void(run_dir, share)));
+}
+
 }  // namespace
 
 void bind_results(py::module_& m) {
+  m.def("run_void", &run_void, py::arg("run_dir"), py::arg("share") = 0.5,
+        "The void behind the body in a run's coarse-grained fields, as `dragdem fields` measures it: the grid "
+        "points behind the centre, connected to the body, whose packing is below share times the bulk packing. "
+        "A dict: share, bulk_packing, threshold, points, area (d^2), top, bottom, length (d; None without a void).");
   m.def("analyze", &analyze, py::arg("db"), py::arg("out_dir"), py::arg("quiet") = true,
         "Runs `dragdem analyze DB -o OUT_DIR`: writes report.md and the paper's tables as CSV into out_dir "
         "(quiet: without printing them). Raises dragdem.Error when the database cannot be analysed.");

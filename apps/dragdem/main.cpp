@@ -29,6 +29,7 @@
 #include "campaign/slurm.hpp"
 #include "campaign/slurm_task.hpp"
 #include "campaign/sweep.hpp"
+#include "report/fields_maps.hpp"
 #include "report/report.hpp"
 #include "config/time_step.hpp"
 #include "run/bed.hpp"
@@ -458,6 +459,34 @@ struct SnapshotCommand {
   }
 };
 
+// fields: a run's coarse-grained fields as maps, and the void behind its body.
+struct FieldsCommand {
+  CLI::App* app = nullptr;
+  std::vector<std::string> runs;
+  std::string out;
+  report::FieldsMapsRequest req;
+  bool no_maps = false;
+
+  void add(CLI::App& parent) {
+    app = parent.add_subcommand("fields", "maps of a run's coarse-grained fields (packing, speed with streamlines, "
+                                          "pressure; [fields] every > 0) and the void behind the body (void.csv)");
+    app->add_option("run_dirs", runs, "run directories written by dragdem run")->required();
+    app->add_option("-o,--out", out, "directory for the maps and void.csv (default: RUN_DIR/fields-maps for one run)");
+    app->add_option("--void", req.share, "the void: packing below this share of the bulk packing (default 0.5)")
+        ->check(number_in(1e-6, 1 - 1e-6));
+    app->add_flag("--no-maps", no_maps, "void.csv only (no matplotlib needed)");
+  }
+
+  int act() {
+    for (const auto& r : runs) req.runs.emplace_back(r);
+    if (out.empty() && runs.size() > 1) throw Error("dragdem fields: several runs need -o DIR for their maps");
+    req.out = out.empty() ? fs::path(runs.front()) / "fields-maps" : fs::path(out);
+    req.maps = !no_maps;
+    for (const auto& f : report::fields_maps(req)) fmt::print("wrote {}\n", f.string());
+    return 0;
+  }
+};
+
 struct Commands {
   RunCommand run;
   PrepareCommand prepare;
@@ -468,6 +497,7 @@ struct Commands {
   ExportCommand export_lammps;
   ConfigCommand config;
   SnapshotCommand snapshot;
+  FieldsCommand fields;
 
   // In the order --help lists them.
   void add(CLI::App& app) {
@@ -483,6 +513,7 @@ struct Commands {
     export_lammps.add(app);
     config.add(app);
     snapshot.add(app);
+    fields.add(app);
   }
 
   // The chosen subcommand's action (require_subcommand(1): there is one).
@@ -496,6 +527,7 @@ struct Commands {
     if (*reproduce.app) return reproduce.act();
     if (*export_lammps.app) return export_lammps.act();
     if (*snapshot.app) return snapshot.act();
+    if (*fields.app) return fields.act();
     if (*config.app) return config.act();
     return 0;
   }

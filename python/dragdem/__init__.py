@@ -16,7 +16,8 @@ by the functions that return arrays and DataFrames.
 """
 from ._core import Config, Engine, Error, RunProgress, SimulationError, read_checkpoint
 from .config import load_config
+from .fields import Fields
 from .results import Campaign, Run, analyze, open_campaign, open_run, run
 
 __all__ = ["Config", "Engine", "Error", "SimulationError", "RunProgress", "read_checkpoint", "load_config",
-           "Campaign", "Run", "analyze", "open_campaign", "open_run", "run"]
+           "Campaign", "Fields", "Run", "analyze", "open_campaign", "open_run", "run"]

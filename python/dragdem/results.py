@@ -9,6 +9,7 @@ from pathlib import Path
 from . import _core
 from ._core import Config
 from .config import load_config
+from .fields import Fields
 
 
 def _pandas():
@@ -29,7 +30,8 @@ class Run:
     summary: summary.json as a dict; series: the time series (series.csv or
     series.csv.gz: t, x, F_D, F_L, torque, N) and profile: profile_theta.csv
     (drag, lift and contacts per contact angle), both pandas DataFrames read
-    on first use; config: the resolved configuration it ran with."""
+    on first use; config: the resolved configuration it ran with; fields:
+    the coarse-grained fields when the run recorded them."""
 
     def __init__(self, directory, summary=None):
         self.dir = Path(directory)
@@ -75,6 +77,11 @@ class Run:
         """The steady-state means as a DataFrame: one row per quantity (F_D,
         F_L, N, torque) with mean, stderr and the other estimate fields."""
         return _pandas().DataFrame(self.summary.get("means", {})).T
+
+    @property
+    def fields(self):
+        """The coarse-grained fields ([fields] every > 0) as a dragdem.Fields."""
+        return Fields(self.dir)
 
     def checkpoint(self):
         """The final state (final.ckpt, else checkpoint.ckpt) as read_checkpoint() gives it."""

@@ -1,1 +1,1 @@
-dragdem_layer(observe SOURCES intruder_probe.cpp recorder.cpp contact_forces.cpp bed_drift.cpp coarse_grain.cpp field_recorder.cpp DEPS dragdem_analysis dragdem_io dragdem_scene dragdem_engine dragdem_core)
+dragdem_layer(observe SOURCES intruder_probe.cpp recorder.cpp contact_forces.cpp bed_drift.cpp coarse_grain.cpp field_recorder.cpp void_measure.cpp DEPS dragdem_body dragdem_analysis dragdem_io dragdem_scene dragdem_engine dragdem_core)

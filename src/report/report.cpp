@@ -1,7 +1,6 @@
 #include "report/report.hpp"
 
 #include <fmt/format.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -15,6 +14,7 @@
 #include "report/analysis_files.hpp"
 #include "report/campaign_data.hpp"
 #include "report/claims/verdict.hpp"
+#include "report/python_tool.hpp"
 #include "report/tables.hpp"
 
 #ifndef DRAGDEM_TOOLS_DIR
@@ -544,56 +544,6 @@ Campaign load_checked(const fs::path& db) {
   return c;
 }
 
-// ---------------------------------------------------------------- plotting
-
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char ch : s) {
-    if (ch == '\'')
-      q += "'\\''";
-    else
-      q += ch;
-  }
-  return q + "'";
-}
-
-int run_shell(const std::string& cmd) {
-  const int st = std::system(cmd.c_str());
-  if (st == -1) return -1;
-  if (WIFEXITED(st)) return WEXITSTATUS(st);
-  return 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
-}
-
-// The first interpreter that imports matplotlib: $DRAGDEM_PYTHON if set, else
-// python3 on PATH, else /usr/bin/python3 (Debian's python3-matplotlib lives
-// there even when another python3 comes first on PATH).
-std::string find_python() {
-  std::vector<std::string> tried;
-  std::vector<std::string> cands;
-  if (const char* e = std::getenv("DRAGDEM_PYTHON"); e && *e)
-    cands.push_back(e);
-  else
-    cands = {"python3", "/usr/bin/python3"};
-  for (const auto& py : cands) {
-    const int rc = run_shell(shell_quote(py) + " -c 'import matplotlib, numpy' >/dev/null 2>&1");
-    if (rc == 0) return py;
-    const int have = run_shell(shell_quote(py) + " -c 'pass' >/dev/null 2>&1");
-    tried.push_back(fmt::format("{} ({})", py, have == 0 ? "no matplotlib/numpy" : "not found"));
-  }
-  throw Error(fmt::format("dragdem plot needs Python 3 with matplotlib and numpy; tried {}. Install them (Debian: "
-                          "apt-get install python3-matplotlib) or set DRAGDEM_PYTHON to an interpreter that has them.",
-                          fmt::join(tried, ", ")));
-}
-
-fs::path find_script() {
-  const fs::path p = fs::path(DRAGDEM_TOOLS_DIR) / "plot" / "dragdem_plot.py";
-  if (!fs::exists(p))
-    throw Error(fmt::format("dragdem plot: the plotting script {} is missing (it is looked up in the source tree the "
-                            "program was built from)",
-                            p.string()));
-  return p;
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------- public
@@ -657,8 +607,8 @@ int analyze(const fs::path& db, const fs::path& out_dir0) {
 int plot(const fs::path& db, const fs::path& out_dir0) {
   const fs::path out_dir = out_or_dot(out_dir0);
   const Campaign c = load_checked(db);
-  const std::string python = find_python();
-  const fs::path script = find_script();
+  const std::string python = find_python("dragdem plot");
+  const fs::path script = find_tool("dragdem plot", fs::path("plot") / "dragdem_plot.py");
   const Analysis a = analyze_campaign(c);
   std::vector<std::string> warnings;
   const auto profiles = load_profiles(c, warnings);

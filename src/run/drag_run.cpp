@@ -25,6 +25,7 @@
 #include "observe/field_recorder.hpp"
 #include "observe/intruder_probe.hpp"
 #include "observe/recorder.hpp"
+#include "observe/void_measure.hpp"
 #include "run/bed.hpp"
 #include "run/engine_setup.hpp"
 #include "run/frames.hpp"
@@ -407,11 +408,13 @@ json fields_json(const Drag& d, std::int64_t first_sample) {
   const auto f = observe::steady_fields(*d.fields, first_sample, d.c.intruder.velocity);
   observe::write_fields(d.dir, *d.fields, f);
   const auto& g = d.fields->grid;
+  const auto& shape = d.probe->intruder().shape;
   return {{"files", {"fields.csv", "fields.vti"}}, {"field_samples", f.field_samples}, {"blocks", f.blocks},
+          {"void", observe::void_json_or_error(g, f.mean.packing, shape)},
           {"grid", {{"x_min", g.x_min}, {"x_max", g.x_max}, {"y_min", g.y_min}, {"y_max", g.y_max},
                     {"spacing", g.spacing}, {"nx", g.nx()}, {"ny", g.ny()}}},
           {"kernel", g.kernel == observe::CgKernel::Gaussian ? "gaussian" : "lucy"}, {"width", g.width},
-          {"outline", outline_json(d.probe->intruder().shape)},
+          {"outline", outline_json(shape)},
           {"frame", "x, y relative to the intruder's centre; vx, vy in the lab frame, vx_rel, vy_rel relative to the "
                     "intruder; stresses compressive positive"}};
 }

@@ -730,6 +730,8 @@ TEST_F(Cli, EveryNumberOptionIsRangeCheckedNamingTheOption) {
       {"snapshot", "nowhere", "--window", "1e-300"},
       {"snapshot", "nowhere", "--vmax", "nan"},
       {"snapshot", "nowhere", "--time", "inf"},
+      {"fields", "nowhere", "--void", "nan"},
+      {"fields", "nowhere", "--void", "1"},
       {"sweep", "s.toml", "--estimate", "--ns-per-grain-step", "1e999"},
       {"sweep", "s.toml", "--slurm", "--dry-run", "--margin", "1e308"},
       {"sweep", "s.toml", "--slurm", "--dry-run", "--time", "5124095576030442:00:00"},

@@ -1,2 +1,3 @@
 dragdem_test(test_bed_drift SOURCES test_bed_drift.cpp LIBS dragdem_observe)
 dragdem_test(test_coarse_grain SOURCES test_coarse_grain.cpp LIBS dragdem_observe)
+dragdem_test(test_void_measure SOURCES test_void_measure.cpp LIBS dragdem_observe)

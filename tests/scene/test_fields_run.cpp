@@ -61,6 +61,12 @@ TEST_F(FieldsRun, TheRunWritesItsFieldsAndDescribesThem) {
   EXPECT_GE(f.at("blocks").get<int>(), 2) << "the errors need blocks to scatter";
   // The body's outline to draw: the 4 x 4 S3 disk's, about its centre.
   for (const auto& p : f.at("outline")) EXPECT_NEAR(std::hypot(p[0].get<double>(), p[1].get<double>()), 2.0, 1e-9);
+  // The void behind the body, measured at the run's end (observe/void_measure.hpp).
+  const auto& v = f.at("void");
+  ASSERT_FALSE(v.contains("error")) << v.dump();
+  EXPECT_DOUBLE_EQ(v.at("share").get<double>(), 0.5);
+  EXPECT_GT(v.at("bulk_packing").get<double>(), 0.0);
+  EXPECT_GE(v.at("points").get<int>(), 0);
   const auto t = io::read_table(dir / "fields.csv");
   EXPECT_EQ(t.rows(), 25u * 21u);
   // The grains fill the grid outside the body: a bed's packing fraction somewhere.

@@ -1,6 +1,7 @@
 """tools/fields-map on a synthetic run: a bed of packing 0.8 around a 2 x 2 square body,
-with a void of packing 0.1 behind it (x in [-4, -1], y in [-1, 2]); the void's area and
-reach must come out as built, the maps must be drawn, and bad input must be refused."""
+with a void of packing 0.1 behind it (x in [-4, -1], y in [-1, 2]); the maps must be drawn,
+the void's threshold among them, and bad input must be refused. (The void itself is measured
+in C++, tests/observe/test_void_measure.cpp and tests/python/test_fields.py.)"""
 import csv
 import json
 import os
@@ -20,7 +21,8 @@ def write_run(d, spacing=0.5, lo=-8.0, hi=8.0):
     outline = [[-1, -1], [1, -1], [1, 1], [-1, 1]]
     with open(os.path.join(d, "summary.json"), "w") as f:
         json.dump({"shape": "S1", "mu": 0.1, "velocity": 2.0, "depth": 30.0,
-                   "fields": {"grid": {"nx": n, "ny": n, "spacing": spacing}, "outline": outline}}, f)
+                   "fields": {"grid": {"nx": n, "ny": n, "spacing": spacing}, "outline": outline,
+                              "void": {"threshold": 0.4}}}, f)
     with open(os.path.join(d, "fields.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["x", "y"] + [c for nm in NAMES for c in (nm, nm + "_err")])
@@ -47,22 +49,18 @@ class FieldsMap(unittest.TestCase):
     def tool(self, *args):
         return subprocess.run([sys.executable, TOOL, *args], capture_output=True, text=True)
 
-    def test_the_void_behind_the_body_and_the_maps(self):
+    def test_the_maps_are_drawn(self):
         write_run(self.run_dir)
         p = self.tool(self.run_dir, "-o", self.out)
-        self.assertEqual(p.returncode, 0, p.stderr)
-        with open(os.path.join(self.out, "void.csv")) as f:
-            (row,) = list(csv.DictReader(f))
-        # 6 columns (x = -4 .. -1.5) x 7 rows (y = -1 .. 2) of 0.25 d^2 cells.
-        self.assertAlmostEqual(float(row["void_area"]), 6 * 7 * 0.25)
-        self.assertEqual(float(row["void_top"]), 2.0)
-        self.assertEqual(float(row["void_bottom"]), -1.0)
-        self.assertAlmostEqual(float(row["bulk_packing"]), 0.8)
         try:
             import matplotlib  # noqa: F401
         except ImportError:
+            self.assertEqual(p.returncode, 1)
+            self.assertIn("needs matplotlib", p.stderr)
             return
+        self.assertEqual(p.returncode, 0, p.stderr)
         self.assertGreater(os.path.getsize(os.path.join(self.out, "S1_run.png")), 5000)
+        self.assertGreater(os.path.getsize(os.path.join(self.out, "S1_run.pdf")), 1000)
 
     def test_bad_input_is_refused(self):
         p = self.tool(self.run_dir, "-o", self.out)
@@ -78,9 +76,6 @@ class FieldsMap(unittest.TestCase):
         p = self.tool(self.run_dir, "-o", self.out)
         self.assertEqual(p.returncode, 1)
         self.assertIn("rows", p.stderr)
-        p = self.tool(self.run_dir, "-o", self.out, "--void", "1.5")
-        self.assertEqual(p.returncode, 1)
-        self.assertIn("--void", p.stderr)
 
 
 if __name__ == "__main__":
