@@ -209,6 +209,9 @@ const std::vector<Field>& fields() {
     v.push_back(number("bed", "settle_damping", 0, 1e3, false, [](Config& c) -> double& { return c.bed.settle_damping; }));
     v.push_back(number("bed", "settle_damping_from", 0, kInf, false, [](Config& c) -> double& { return c.bed.settle_damping_from; }));
     v.push_back(number("bed", "settle_damping_until", 0, kInf, false, [](Config& c) -> double& { return c.bed.settle_damping_until; }));
+    v.push_back(number("bed", "insert_damping", 0, 1e3, false, [](Config& c) -> double& { return c.bed.insert_damping; }));
+    v.push_back(number("bed", "insert_damping_from", 0, kInf, false, [](Config& c) -> double& { return c.bed.insert_damping_from; }));
+    v.push_back(number("bed", "insert_damping_until", 0, kInf, false, [](Config& c) -> double& { return c.bed.insert_damping_until; }));
     v.push_back(boolean("bed", "allow_unsettled", [](Config& c) -> bool& { return c.bed.allow_unsettled; }));
     v.push_back(choice<Placement>("bed", "placement", {{"poured", Placement::Poured}, {"inserted", Placement::Inserted}},
                                   [](Config& c) -> Placement& { return c.bed.placement; }));
@@ -310,6 +313,10 @@ void check_consistency(const Config& c, const std::string& src) {
     throw Error(fmt::format("{}: bed.settle_damping_from = {} is not before bed.settle_damping_until = {}: the damping "
                             "needs a window of time to act in",
                             src, c.bed.settle_damping_from, c.bed.settle_damping_until));
+  if (c.bed.insert_damping > 0 && !(c.bed.insert_damping_from < c.bed.insert_damping_until))
+    throw Error(fmt::format("{}: bed.insert_damping_from = {} is not before bed.insert_damping_until = {}: the damping "
+                            "needs a window of time to act in",
+                            src, c.bed.insert_damping_from, c.bed.insert_damping_until));
   if (!is_run_name(c.run.name))
     throw Error(fmt::format("{}: run.name = \"{}\": expected a name of letters, digits and _ - . (it names the run's "
                             "directory runs/<name>; give run.output for another place)",

@@ -50,6 +50,10 @@ struct BedSection {
   double settle_max_time = 400;    // give up settling after this simulated time
   double settle_damping = 0;       // per unit time: grain velocities damped during the preparation (0: none)
   double settle_damping_from = 40, settle_damping_until = 60;  // ... in this window of time since the pour began
+  // bed.placement = "inserted": the same damping while a carved bed settles
+  // around its intruder, in this window of time since the carving.
+  double insert_damping = 0;
+  double insert_damping_from = 2, insert_damping_until = 8;
   bool allow_unsettled = false;    // use a bed that reached settle_max_time unsettled (a warning, not an error)
   Placement placement = Placement::Poured;
   std::string file;                // an existing bed checkpoint to reuse (skips pouring)

@@ -70,6 +70,13 @@ std::string damping_key(const config::Config& c) {
                      c.bed.settle_damping_until);
 }
 
+// Likewise the damping of a carving's settle: part of the carved bed's key only when set.
+std::string insert_damping_key(const config::Config& c) {
+  if (c.bed.insert_damping <= 0) return "";
+  return fmt::format("|insert damping {} from {} until {}", c.bed.insert_damping, c.bed.insert_damping_from,
+                     c.bed.insert_damping_until);
+}
+
 std::string hash_key(const std::string& text) {
   std::uint64_t h = 0;
   for (unsigned char ch : text) h = mix64(h ^ ch);
@@ -107,7 +114,8 @@ std::string bed_key(const config::Config& c) {
     return hash_key(fmt::format("inserted v1|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", base_bed_key(c), s.id, s.length_x,
                                 s.length_y, body::surface_name(c.intruder.surface), c.intruder.corner_radius,
                                 c.intruder.surface_diameter, c.intruder.depth, c.intruder.y.value_or(-1),
-                                c.intruder.x.value_or(-1)));
+                                c.intruder.x.value_or(-1)) +
+                    insert_damping_key(c));
   }
   // Every key that changes the poured bed, and nothing that does not.
   const auto& b = c.bed;
@@ -402,7 +410,13 @@ io::Checkpoint prepare_inserted_bed(const config::Config& c, const PrepareOption
                              carved.removed, ts.source));
   PrepareOptions po = opt;
   po.pour_file.clear();  // minutes of settling: a stopped carving starts again from the shared bed
-  const auto s = settle_to_end(c, e, bed_key(c), std::nullopt, 0, po);
+  // The carving's own damping replaces the pour's: the grains above the body
+  // sag into the gap and set the whole bed bouncing again (t ~ 50 undamped at h = 105).
+  config::Config settle = c;
+  settle.bed.settle_damping = c.bed.insert_damping;
+  settle.bed.settle_damping_from = c.bed.insert_damping_from;
+  settle.bed.settle_damping_until = c.bed.insert_damping_until;
+  const auto s = settle_to_end(settle, e, bed_key(c), std::nullopt, 0, po);
   json meta = settled_meta(c, e, s, "bed", bed_key(c));
   meta["intruder"] = scene::to_json(carved.scene.intruder);
   meta["placement"] = "inserted";

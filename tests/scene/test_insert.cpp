@@ -118,6 +118,28 @@ TEST_F(Insert, ShapesAndDepthsShareOneBaseBed) {
   EXPECT_EQ(fs::last_write_time(base_file(s1)), written) << "the second shape poured the shared bed again";
 }
 
+// bed.insert_damping: the carving's settle damped in its own window. Set,
+// it makes another carved bed from the same shared bed; the bed still
+// settles only after the window, undamped, and keeps the body at its depth.
+TEST_F(Insert, ADampedCarvingIsAnotherBedFromTheSameSharedBedAndSettlesAfterItsWindow) {
+  const auto plain = inserted("damped");
+  auto damped = plain;
+  damped.bed.insert_damping = 5;
+  damped.bed.insert_damping_from = 0.5;
+  damped.bed.insert_damping_until = 2;
+  EXPECT_EQ(run::base_bed_key(damped), run::base_bed_key(plain));
+  EXPECT_NE(run::bed_key(damped), run::bed_key(plain));
+  auto unset = plain;
+  unset.bed.insert_damping_from = 1;  // the window alone, without damping, changes nothing
+  EXPECT_EQ(run::bed_key(unset), run::bed_key(plain));
+  const auto bed = run::prepare_bed(damped, quiet());
+  EXPECT_TRUE(bed.meta.value("settled", false));
+  EXPECT_GT(bed.meta.at("settle_time").get<double>(), damped.bed.insert_damping_until) << "settled while damped";
+  EXPECT_NEAR(bed.meta.at("depth").get<double>(), damped.intruder.depth, 0.5);
+  const auto undamped = run::prepare_bed(plain, quiet());
+  EXPECT_FALSE(state_of(bed) == state_of(undamped)) << "the damping did nothing";
+}
+
 TEST_F(Insert, AStoppedPourOrAnotherThreadCountGivesTheSameBed) {
   const auto c = inserted("straight");
   const auto straight = run::prepare_bed(c, quiet());
