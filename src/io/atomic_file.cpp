@@ -418,9 +418,20 @@ void OutputFile::close_quietly() noexcept {
 
 // ------------------------------------------------------------ number parsing
 
+namespace {
+// One sign at most: from_chars takes a '-' but no '+', so a '+' is removed
+// first, and a sign after it ("+-2", "++1") is refused, not read as "-2".
+bool one_leading_plus_removed(std::string_view& text) {
+  if (!text.empty() && text.front() == '+') {
+    text.remove_prefix(1);
+    if (!text.empty() && (text.front() == '+' || text.front() == '-')) return false;
+  }
+  return !text.empty();
+}
+}  // namespace
+
 bool parse_double(std::string_view text, double& value) {
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-  if (text.empty() || text.front() == '+') return false;
+  if (!one_leading_plus_removed(text)) return false;
   const char* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, value, std::chars_format::general);
   return ec == std::errc() && ptr == end;
@@ -440,8 +451,7 @@ std::vector<std::string_view> split_ws(std::string_view s) {
 }
 
 bool parse_int64(std::string_view text, std::int64_t& value) {
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-  if (text.empty() || text.front() == '+') return false;
+  if (!one_leading_plus_removed(text)) return false;
   const char* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, value);
   return ec == std::errc() && ptr == end;

@@ -96,8 +96,9 @@ class OutputFile {
   std::string buffer_;
 };
 
-// Parses the whole of `text` as a number (an optional leading '+' is
-// accepted; "nan" and "inf" parse, callers that need finite values check).
+// Parses the whole of `text` as a number (one optional leading sign, '+' or
+// '-', so "+-2" is refused; "nan" and "inf" parse, callers that need finite
+// values check).
 // Returns false when `text` is empty or not entirely a number.
 bool parse_double(std::string_view text, double& value);
 bool parse_int64(std::string_view text, std::int64_t& value);

@@ -309,8 +309,15 @@ TEST(ParseNumbers, StrictWholeField) {
   std::int64_t i = 0;
   EXPECT_TRUE(parse_int64("-42", i));
   EXPECT_EQ(i, -42);
+  EXPECT_TRUE(parse_int64("+7", i));
+  EXPECT_EQ(i, 7);
   EXPECT_FALSE(parse_int64("4.0", i));
   EXPECT_FALSE(parse_int64("x", i));
+  // One sign at most (issue 34): "+-2" was read as -2.
+  for (const char* two_signs : {"+-2", "-+2", "++2", "--2", "+-", "+", "-", "+ 2"}) {
+    EXPECT_FALSE(parse_double(two_signs, v)) << two_signs;
+    EXPECT_FALSE(parse_int64(two_signs, i)) << two_signs;
+  }
 }
 
 }  // namespace
