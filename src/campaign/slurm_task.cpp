@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdlib>
 
+#include "campaign/case_lock.hpp"
 #include "campaign/process.hpp"
 #include "campaign/records.hpp"
 #include "core/error.hpp"
@@ -181,7 +182,15 @@ int run_slurm_task(const Campaign& cp, const std::string& dir, int threads, cons
     if (c.dir == dir) found = &c;
   if (!found) throw Error(fmt::format("{}: --run-case {}: the campaign has no such case directory", cp.file.string(), dir));
   const Case& c = *found;
-  const fs::path out = cp.output / c.dir, partial = out.string() + ".partial", file = result_file(cp, c);
+  const fs::path out = cp.output / c.dir, partial = partial_dir_of(cp, c), file = result_file(cp, c);
+  // Held to the end, the rename included: a local sweep or a duplicate task
+  // running this case keeps its directories, and this task leaves them alone.
+  const auto claim = claim_case(cp, c);
+  if (!claim) {
+    fmt::print(stderr, "dragdem: case {} is run by another process now ({} or {} is held); this task leaves it "
+               "alone\n", c.dir, case_lock_file(cp, c).string(), (partial / "run.lock").string());
+    return kTaskInterrupted;
+  }
   auto prev = read_result(file);
   TaskResult r = prev.value_or(TaskResult{});
   r.dir = c.dir;

@@ -43,8 +43,10 @@ inline constexpr int kTaskInterrupted = 3;  // stopped by a signal; its checkpoi
 // warning, passed on by the task's shell) is passed on to the run as
 // SIGTERM: it stops with a checkpoint. SIGTERM and SIGINT are not passed on:
 // Slurm and the terminal signal the run itself. Writes the result file at the start and
-// at the end. Returns 0 (done, or already done), kTaskInterrupted, or the
-// failed run's exit code.
+// at the end. Holds the case's lock (case_lock.hpp) throughout: a case that
+// another process runs now is left alone, its result file unwritten.
+// Returns 0 (done, or already done), kTaskInterrupted (also when the case
+// runs elsewhere), or the failed run's exit code.
 int run_slurm_task(const Campaign& cp, const std::string& dir, int threads, const std::filesystem::path& program);
 
 }  // namespace dragdem::campaign

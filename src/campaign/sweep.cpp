@@ -25,6 +25,7 @@
 #include <thread>
 
 #include "campaign/campaign.hpp"
+#include "campaign/case_lock.hpp"
 #include "campaign/database.hpp"
 #include "campaign/process.hpp"
 #include "campaign/records.hpp"
@@ -35,6 +36,7 @@
 #include "fmt/ranges.h"
 #include "io/atomic_file.hpp"
 #include "nlohmann/json.hpp"
+#include "run/run_dir.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -116,6 +118,7 @@ class Sweep {
     pid_t pid = 0;
     double t0 = 0, started = 0;
     fs::path log, partial;
+    std::shared_ptr<io::FileLock> lock;  // the case's, held until its directory is renamed
   };
 
   void open_database();
@@ -124,6 +127,7 @@ class Sweep {
   void take_reusable();
   void plan();
   void launch_case(std::size_t i);
+  void skip_running_elsewhere(std::size_t i);
   void launch_prepare(std::size_t b);
   void finished_case(const Child& ch, const ExitStatus& st);
   void finished_prepare(const Child& ch, const ExitStatus& st);
@@ -144,7 +148,7 @@ class Sweep {
   int count(CaseStatus s) const { return static_cast<int>(std::count(status_.begin(), status_.end(), s)); }
   std::string where(std::size_t i) const { return case_label(cp_.cases[i]); }
   fs::path case_dir(std::size_t i) const { return cp_.output / cp_.cases[i].dir; }
-  fs::path partial_dir(std::size_t i) const { return case_dir(i).string() + ".partial"; }
+  fs::path partial_dir(std::size_t i) const { return partial_dir_of(cp_, cp_.cases[i]); }
   std::string case_toml(std::size_t i) const { return campaign::case_toml(cp_, cp_.cases[i]); }
   bool resumable(std::size_t i) const;
   void say(const std::string& s) const {
@@ -162,6 +166,7 @@ class Sweep {
   std::map<std::string, Row> rows_;  // by dir, from the database at start
   std::vector<std::int64_t> ids_;    // database id of each case
   std::vector<CaseStatus> status_;   // of each case
+  std::vector<char> elsewhere_;      // of each case: another process runs it now (not launched here)
   std::vector<Bed> beds_;
   std::vector<int> bed_of_;          // bed index of each case (-1: none to prepare)
   std::vector<std::size_t> queue_;   // pending cases, most expensive first
@@ -194,6 +199,7 @@ void Sweep::open_database() {
   rows_ = read_rows(*db_);
   ids_.resize(cp_.cases.size());
   status_.resize(cp_.cases.size());
+  elsewhere_.assign(cp_.cases.size(), 0);
   for (std::size_t i = 0; i < cp_.cases.size(); ++i) {
     const auto& r = rows_.at(cp_.cases[i].dir);
     ids_[i] = r.id;
@@ -251,7 +257,10 @@ void Sweep::recover() {
       status_[i] = CaseStatus::Pending;
       ++retried;
     }
-    if (status_[i] == CaseStatus::Pending) {
+    // A case that a Slurm task (or a sweep on another machine) is running:
+    // its directories are that process's, and this sweep leaves it alone.
+    elsewhere_[i] = running_elsewhere(cp_, cp_.cases[i]);
+    if (status_[i] == CaseStatus::Pending && !elsewhere_[i]) {
       if (!resumable(i)) remove_quietly(partial);
       remove_quietly(failed);
       remove_quietly(dir.string() + ".reuse");  // a copy from another campaign, cut short
@@ -357,8 +366,20 @@ void Sweep::launch_prepare(std::size_t b) {
 
 bool Sweep::resumable(std::size_t i) const { return campaign::resumable(cp_.cases[i], partial_dir(i)); }
 
+// Another process runs the case now (a Slurm task, or a sweep on another
+// machine sharing the output): not started here, nothing of it touched, and
+// the sweep ends saying so instead of recording it failed (issue 34, defect 5).
+void Sweep::skip_running_elsewhere(std::size_t i) {
+  elsewhere_[i] = 1;
+  say(fmt::format("[sweep] {}: running elsewhere ({} or {} is held: a Slurm task, or a sweep on another machine); "
+                  "not started here, its directories left alone",
+                  where(i), case_lock_file(cp_, cp_.cases[i]).string(), (partial_dir(i) / "run.lock").string()));
+}
+
 void Sweep::launch_case(std::size_t i) {
   const fs::path partial = partial_dir(i);
+  std::shared_ptr<io::FileLock> lock = claim_case(cp_, cp_.cases[i]);
+  if (!lock) return skip_running_elsewhere(i);
   const bool resume = resumable(i);
   db_->transaction([&] {
     db_->prepare("UPDATE cases SET status = 'running', attempts = attempts + 1, started = ?, finished = NULL, "
@@ -376,6 +397,7 @@ void Sweep::launch_case(std::size_t i) {
   ch.log = partial / "run.log";
   ch.t0 = mono_now();
   ch.started = epoch_now();
+  ch.lock = std::move(lock);
   try {
     if (resume) {
       ch.pid = spawn(opt_.program, {"run", "--resume", partial.string(), "-q"}, ch.log);
@@ -449,6 +471,16 @@ void Sweep::finished_case(const Child& ch, const ExitStatus& st) {
     record_failed(i, fmt::format("the run exited 0 but {}; log: {}", why, (failed / "run.log").string()), epoch_now(),
                   wall);
     return;
+  }
+  if (run::run_dir_busy(ch.partial)) {
+    // Our run was refused its directory: a run of a dragdem that takes no
+    // case lock (an older Slurm task) began there after the claim. Its files are its own.
+    db_->transaction([&] {
+      db_->prepare("UPDATE cases SET status = 'pending', started = NULL WHERE id = ?").bind(1, ids_[i]).run();
+      event(ids_[i], "elsewhere", "another process runs the case in " + ch.partial.string());
+    });
+    status_[i] = CaseStatus::Pending;
+    return skip_running_elsewhere(i);
   }
   if (interrupted) {
     const bool keep = resumable(i);
@@ -595,12 +627,13 @@ bool Sweep::waits_for_shared_pour(std::size_t b) const {
 // been launched or failed.
 void Sweep::launch_ready(std::size_t& next) {
   while (!stopping_ && static_cast<int>(running_.size()) < jobs_) {
-    while (next < queue_.size() && status_[queue_[next]] != CaseStatus::Pending) ++next;
+    const auto waiting = [&](std::size_t i) { return status_[i] == CaseStatus::Pending && !elsewhere_[i]; };
+    while (next < queue_.size() && !waiting(queue_[next])) ++next;
     std::optional<std::size_t> ready, to_pour;
     int pour_grid = 0;  // the grid of the case whose bed is to_pour
     for (std::size_t q = next; q < queue_.size() && !ready; ++q) {
       const std::size_t i = queue_[q];
-      if (status_[i] != CaseStatus::Pending) continue;
+      if (!waiting(i)) continue;
       // In grid order a later grid's ready case does not hold back an earlier grid's bed.
       if (to_pour && cp_.order == CaseOrder::Grids && cp_.cases[i].grid > pour_grid) break;
       const int b = bed_of_[i];
@@ -617,9 +650,17 @@ void Sweep::launch_ready(std::size_t& next) {
   }
 }
 
-// The closing line and the exit code: 128 + signal when stopped, 2 when a case failed.
+// The closing line and the exit code: 128 + signal when stopped, 2 when a
+// case failed, kRunningElsewhere when cases were left to other processes.
 int Sweep::finish() {
   const int done = count(CaseStatus::Done), failed = count(CaseStatus::Failed), left = count(CaseStatus::Pending);
+  int elsewhere = 0;
+  for (std::size_t i = 0; i < status_.size(); ++i) elsewhere += elsewhere_[i] && status_[i] == CaseStatus::Pending;
+  const std::string others =
+      !elsewhere ? ""
+                 : fmt::format("; {} case{} running elsewhere (a Slurm task, or a sweep on another machine) {} not "
+                               "started here",
+                               elsewhere, elsewhere == 1 ? "" : "s", elsewhere == 1 ? "was" : "were");
   const double elapsed = mono_now() - t_start_;
   if (stopping_) {
     fmt::print(stderr,
@@ -632,10 +673,17 @@ int Sweep::finish() {
   if (failed > 0) {
     fmt::print(stderr,
                "[sweep] {}: {} of {} cases done, {} FAILED (their errors are in the database's cases.error and in "
-               "<case>.failed/run.log); run the same command again to retry them\n",
-               cp_.name, done, status_.size(), failed);
+               "<case>.failed/run.log); run the same command again to retry them{}\n",
+               cp_.name, done, status_.size(), failed, others);
     std::fflush(stderr);
     return 2;
+  }
+  if (elsewhere) {
+    fmt::print(stderr, "[sweep] {}: {} of {} cases done{}: run the same command again (or --collect, for Slurm "
+               "tasks) once they end\n",
+               cp_.name, done, status_.size(), others);
+    std::fflush(stderr);
+    return kRunningElsewhere;
   }
   say(fmt::format("[sweep] {}: all {} cases done ({} in this sweep, {}); database {}", cp_.name, status_.size(),
                   done_now_, duration_text(elapsed), cp_.database().string()));

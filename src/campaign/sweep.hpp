@@ -20,7 +20,12 @@ struct SweepOptions {
 // before the first such line.
 std::optional<double> pour_time_of(const std::string& last_log_line);
 
-// Runs (or resumes) the campaign; returns the process exit code.
+// The exit code of a sweep that left cases to the other processes running
+// them (Slurm tasks, a sweep on another machine): every other case is done.
+inline constexpr int kRunningElsewhere = 3;
+
+// Runs (or resumes) the campaign; returns the process exit code: 0 when every
+// case is done, 2 when one failed, kRunningElsewhere, 128 + a signal.
 int run_sweep(const std::filesystem::path& campaign_file, const SweepOptions& opt);
 
 }  // namespace dragdem::campaign

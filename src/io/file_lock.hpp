@@ -23,4 +23,9 @@ class FileLock {
   int fd_ = -1;
 };
 
+// True when another process (or another open of the file) holds the lock
+// on `file` now; false when it is free or the file does not exist. Only a
+// look: the lock is not kept.
+bool lock_held(const std::filesystem::path& file);
+
 }  // namespace dragdem::io

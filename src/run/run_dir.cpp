@@ -1,9 +1,5 @@
 #include "run/run_dir.hpp"
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include "core/error.hpp"
 #include "fmt/format.h"
 #include "io/atomic_file.hpp"
@@ -96,12 +92,6 @@ void RunDirLock::remove_if_unused() noexcept {
 
 RunDirLock::~RunDirLock() { remove_if_unused(); }
 
-bool run_dir_busy(const fs::path& dir) {
-  const int fd = ::open((dir / kLockName).c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
-  if (fd < 0) return false;
-  const bool busy = ::flock(fd, LOCK_EX | LOCK_NB) != 0;
-  ::close(fd);
-  return busy;
-}
+bool run_dir_busy(const fs::path& dir) { return io::lock_held(dir / kLockName); }
 
 }  // namespace dragdem::run

@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -30,8 +31,11 @@
 #include <vector>
 
 #include "campaign/campaign.hpp"
+#include "campaign/case_lock.hpp"
 #include "campaign/reuse.hpp"
+#include "campaign/slurm_task.hpp"
 #include "campaign/sweep.hpp"
+#include "io/file_lock.hpp"
 #include "core/error.hpp"
 #include "nlohmann/json.hpp"
 #include "../support/command.hpp"
@@ -1048,6 +1052,48 @@ TEST_F(Sweep, FailedCasesAreRecordedWithTheirLogAndRetried) {
   EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'failed' AND attempts = 2"), 2);
   EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'done' AND attempts = 1"), 2);
   EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'running'"), 0);
+}
+
+// Issue 34, defect 5: a case that another process runs now (a Slurm task,
+// or a sweep on another machine: the case's lock <dir>.lock, or its run's
+// run.lock in <dir>.partial, is held) is neither started nor cleared by a
+// local sweep, which says so and exits 3 (kRunningElsewhere); once it is free
+// the next sweep runs it. A Slurm task leaves such a case alone too.
+TEST_F(Sweep, ACaseRunningElsewhereIsLeftAloneAndRunOnceItIsFree) {
+  auto opt = fake_sweep(dir, 1, AtTwo::Fail);
+  ASSERT_EQ(campaign::run_sweep(dir / "c.toml", opt), 2);  // v = 2 failed: the next sweep retries it
+  const auto cp = campaign::load_campaign(dir / "c.toml");
+  const auto& two = cp.cases[0].velocity == 2.0 ? cp.cases[0] : cp.cases[1];
+  const fs::path partial = campaign::partial_dir_of(cp, two);
+  fs::create_directories(partial);
+  spit(partial / "marker", "the other process's files\n");
+  opt.program = fake_program(dir, AtTwo::Unsteady);  // v = 2 would succeed now
+  const auto attempts = [&] {
+    return Db(db()).count("SELECT attempts FROM cases WHERE velocity = 2.0");
+  };
+  const auto sweep_leaves_it_alone = [&](const fs::path& lock_file) {
+    std::optional<io::FileLock> held;
+    held.emplace(lock_file, io::FileLock::Mode::Try, [] { return std::string("the test holds it"); });
+    ::testing::internal::CaptureStderr();
+    const int code = campaign::run_sweep(dir / "c.toml", opt);
+    const std::string err = ::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(code, campaign::kRunningElsewhere) << err;
+    EXPECT_THAT(err, HasSubstr("1 case running elsewhere")) << err;
+    EXPECT_EQ(attempts(), 1) << "started again while another process runs it";
+    EXPECT_EQ(slurp(partial / "marker"), "the other process's files\n") << lock_file;
+    EXPECT_TRUE(fs::exists(out() / (two.dir + ".failed"))) << "a directory of the case was cleared";
+    EXPECT_EQ(Db(db()).text("SELECT status FROM cases WHERE velocity = 2.0"), "pending");
+    // A Slurm task given the case leaves it alone too, its result file unwritten.
+    EXPECT_EQ(campaign::run_slurm_task(cp, two.dir, 1, opt.program), campaign::kTaskInterrupted);
+    EXPECT_FALSE(fs::exists(campaign::result_file(cp, two)));
+    EXPECT_EQ(slurp(partial / "marker"), "the other process's files\n");
+  };
+  sweep_leaves_it_alone(partial / "run.lock");                // a run there (an older task's)
+  sweep_leaves_it_alone(campaign::case_lock_file(cp, two));  // the case claimed by a task
+  ASSERT_EQ(campaign::run_sweep(dir / "c.toml", opt), 0);    // free now: it runs
+  EXPECT_EQ(attempts(), 2);
+  EXPECT_EQ(Db(db()).count("SELECT count(*) FROM cases WHERE status = 'done'"), 2);
+  EXPECT_FALSE(fs::exists(partial));
 }
 
 // After a change to the steady-state rule: --rerun-unsteady runs again the
