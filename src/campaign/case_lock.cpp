@@ -8,7 +8,9 @@ namespace fs = std::filesystem;
 
 namespace dragdem::campaign {
 
-fs::path case_lock_file(const Campaign& cp, const Case& c) { return cp.output / (c.dir + ".lock"); }
+// Under locks/, not beside the case directories: whatever lists a series'
+// directories (tools, a person) finds only cases there.
+fs::path case_lock_file(const Campaign& cp, const Case& c) { return cp.output / "locks" / (c.dir + ".lock"); }
 
 fs::path partial_dir_of(const Campaign& cp, const Case& c) { return cp.output / (c.dir + ".partial"); }
 

@@ -1,7 +1,7 @@
 #pragma once
 // Who runs a case now. A case of a campaign may be run by a local sweep or
 // by a Slurm task (`--run-case`), on this machine or another that shares the
-// output directory; each takes the case's lock, <output>/<case dir>.lock, for
+// output directory; each takes the case's lock, <output>/locks/<case dir>.lock, for
 // as long as it touches the case's directories (from before it clears
 // <dir>.partial to after it renames it), so that no one starts a case that
 // another is running, and no one removes or renames another's directory
