@@ -28,18 +28,15 @@ std::string physics_of(const std::string& case_toml) {
   return out;
 }
 
-namespace {
-
-// The case's configuration as this dragdem resolves it: a key added since
-// that case ran comes in with its default, as it would for the case here.
-// "" when it no longer parses (a key since removed): not this case.
-std::string resolved(const fs::path& case_toml) {
+std::string resolved_physics(const fs::path& case_toml) {
   try {
-    return config::to_toml(config::load_config(case_toml));
+    return physics_of(config::to_toml(config::load_config(case_toml)));
   } catch (const std::exception&) {
     return {};
   }
 }
+
+namespace {
 
 void check_source(const Campaign& cp, const fs::path& file) {
   std::error_code ec;
@@ -88,7 +85,7 @@ std::vector<std::optional<Reusable>> find_reusable(const Campaign& cp) {
     while (st.step()) {
       const fs::path dir = file.parent_path() / st.text(0);
       if (!fs::is_regular_file(dir / "case.toml") || !fs::is_regular_file(dir / "summary.json")) continue;
-      const auto it = wanted.find(physics_of(resolved(dir / "case.toml")));
+      const auto it = wanted.find(resolved_physics(dir / "case.toml"));
       if (it == wanted.end()) continue;
       const Reusable r{file, dir, st.text(1), st.is_null(2) ? 0 : st.real(2), st.is_null(3) ? 0 : st.real(3)};
       for (std::size_t i : it->second)

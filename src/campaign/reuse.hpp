@@ -30,6 +30,10 @@ struct Reusable {
 // A case.toml reduced to what decides its physics: no comments or blank
 // lines, no run.name, no bed.cache.
 std::string physics_of(const std::string& case_toml);
+// The physics of a case.toml file as this dragdem resolves it: a key added
+// since that case ran comes in with its default, as it would for the case
+// here. "" when it no longer loads (a key since removed): no case's.
+std::string resolved_physics(const std::filesystem::path& case_toml);
 
 // For each case of `cp`, the first finished identical case in the databases
 // of cp.reuse, in their order; nullopt where there is none. Throws, naming

@@ -10,6 +10,7 @@
 #include <optional>
 #include <sstream>
 
+#include "campaign/adopt.hpp"
 #include "campaign/reuse.hpp"
 #include "campaign/slurm_task.hpp"
 #include "core/error.hpp"
@@ -78,6 +79,7 @@ struct Opened {
   std::unique_ptr<Database> db;
   std::map<std::string, Row> rows;
   CollectCounts merged;
+  std::size_t adopted = 0;
 };
 
 // `db`: the database to open, cp.database() but for a dry run's scratch copy.
@@ -89,6 +91,11 @@ Opened open_and_collect(const Campaign& cp, const fs::path& db) {
   o.db = std::make_unique<Database>(db, true);
   insert_cases(*o.db, cp, existing);
   o.merged = collect_results(cp, *o.db);
+  // A finished case directory the database forgot is done, not pending (issue 34, defect 21).
+  o.adopted = adopt_finished_dirs(*o.db, cp).size();
+  if (o.adopted)
+    fmt::print("[sweep] {}: {} finished case{} that the database did not record recorded from {} director{}\n", cp.name,
+               o.adopted, o.adopted == 1 ? "" : "s", o.adopted == 1 ? "its" : "their", o.adopted == 1 ? "y" : "ies");
   o.rows = read_rows(*o.db);
   return o;
 }

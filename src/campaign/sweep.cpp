@@ -24,6 +24,7 @@
 #include <set>
 #include <thread>
 
+#include "campaign/adopt.hpp"
 #include "campaign/campaign.hpp"
 #include "campaign/case_lock.hpp"
 #include "campaign/database.hpp"
@@ -167,6 +168,7 @@ class Sweep {
   std::vector<std::int64_t> ids_;    // database id of each case
   std::vector<CaseStatus> status_;   // of each case
   std::vector<char> elsewhere_;      // of each case: another process runs it now (not launched here)
+  std::vector<std::size_t> adopted_; // cases found finished in their directories, recorded at the start
   std::vector<Bed> beds_;
   std::vector<int> bed_of_;          // bed index of each case (-1: none to prepare)
   std::vector<std::size_t> queue_;   // pending cases, most expensive first
@@ -196,6 +198,9 @@ void Sweep::open_database() {
     say(fmt::format("[sweep] {}: {} done and {} failed case{} collected from Slurm tasks' result files", cp_.name,
                     merged.done, merged.failed, merged.done + merged.failed == 1 ? "" : "s"));
   if (!rows_.empty() && added > 0) say(fmt::format("[sweep] {}: {} new cases added to the campaign", cp_.name, added));
+  // Before recover() would clear their directories as never recorded: a
+  // finished run is recorded, or the sweep refuses to run over it.
+  adopted_ = adopt_finished_dirs(*db_, cp_);
   rows_ = read_rows(*db_);
   ids_.resize(cp_.cases.size());
   status_.resize(cp_.cases.size());
@@ -223,9 +228,10 @@ void Sweep::requeue_unsteady() {
 }
 
 // A sweep that was killed left 'running' rows and .partial directories:
-// a case whose directory is complete is kept, the others run again.
+// the cases run again (one whose directory is complete was adopted when the
+// database was opened), their leftovers cleared unless another process runs them.
 void Sweep::recover() {
-  int reset = 0, adopted = 0, retried = 0, missing = 0;
+  int reset = 0, retried = 0, missing = 0;
   for (std::size_t i = 0; i < cp_.cases.size(); ++i) {
     const fs::path dir = case_dir(i);
     const fs::path partial = dir.string() + ".partial", failed = dir.string() + ".failed";
@@ -234,15 +240,6 @@ void Sweep::recover() {
       continue;
     }
     if (status_[i] == CaseStatus::Running) {
-      std::string text;
-      if (auto s = read_summary(dir)) {
-        // Killed after the rename but before the database heard of it.
-        const auto n = numbers_of(s->second);
-        record_done(i, s->first, s->second, epoch_now() - n.wall, epoch_now(), n.wall, "adopted");
-        ++adopted;
-        remove_quietly(partial);
-        continue;
-      }
       db_->transaction([&] {
         db_->prepare("UPDATE cases SET status = 'pending', started = NULL WHERE id = ?").bind(1, ids_[i]).run();
         event(ids_[i], "reset", "found running at start: the previous sweep stopped mid-case");
@@ -288,8 +285,13 @@ void Sweep::recover() {
     say(fmt::format("[sweep] {}: {} interrupted case{} continue{} from {} checkpoint{}", cp_.name, resuming,
                     resuming == 1 ? "" : "s", resuming == 1 ? "s" : "", resuming == 1 ? "its" : "their",
                     resuming == 1 ? "" : "s"));
-  if (adopted) say(fmt::format("[sweep] {}: {} case{} that finished as the last sweep stopped recorded", cp_.name,
-                               adopted, adopted == 1 ? "" : "s"));
+  for (std::size_t i : adopted_)
+    if (!running_elsewhere(cp_, cp_.cases[i])) remove_quietly(partial_dir(i));
+  if (!adopted_.empty())
+    say(fmt::format("[sweep] {}: {} finished case{} that the database did not record (a sweep stopped before it "
+                    "could, or the database was emptied) recorded from {} director{}",
+                    cp_.name, adopted_.size(), adopted_.size() == 1 ? "" : "s", adopted_.size() == 1 ? "its" : "their",
+                    adopted_.size() == 1 ? "y" : "ies"));
   if (retried) say(fmt::format("[sweep] {}: {} failed case{} will run again", cp_.name, retried, retried == 1 ? "" : "s"));
 }
 

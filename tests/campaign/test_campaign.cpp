@@ -1055,7 +1055,7 @@ TEST_F(Sweep, FailedCasesAreRecordedWithTheirLogAndRetried) {
 }
 
 // Issue 34, defect 5: a case that another process runs now (a Slurm task,
-// or a sweep on another machine: the case's lock <dir>.lock, or its run's
+// or a sweep on another machine: the case's lock locks/<dir>.lock, or its run's
 // run.lock in <dir>.partial, is held) is neither started nor cleared by a
 // local sweep, which says so and exits 3 (kRunningElsewhere); once it is free
 // the next sweep runs it. A Slurm task leaves such a case alone too.
@@ -1094,6 +1094,53 @@ TEST_F(Sweep, ACaseRunningElsewhereIsLeftAloneAndRunOnceItIsFree) {
   EXPECT_EQ(attempts(), 2);
   EXPECT_EQ(Db(db()).count("SELECT count(*) FROM cases WHERE status = 'done'"), 2);
   EXPECT_FALSE(fs::exists(partial));
+}
+
+// Issue 34, defect 21: the database deleted or emptied after its cases
+// finished. Their directories are the record: --status shows them done and a
+// sweep records them (event 'adopted') instead of running them over their
+// results; a finished directory that is not its case's is refused, named,
+// and left as it is.
+TEST_F(Sweep, FinishedCaseDirectoriesOutliveTheirDatabase) {
+  const auto opt = fake_sweep(dir, 1, AtTwo::Unsteady);
+  ASSERT_EQ(campaign::run_sweep(dir / "c.toml", opt), 0);
+  const auto cp = campaign::load_campaign(dir / "c.toml");
+  std::map<std::string, std::string> summaries;
+  for (const auto& c : cp.cases) summaries[c.dir] = slurp(out() / c.dir / "summary.json");
+  const auto lose_database = [&](bool emptied) {
+    for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(db().string() + suffix);
+    if (emptied) spit(db(), "");
+  };
+  for (const bool emptied : {false, true}) {
+    lose_database(emptied);
+    const auto status = sweep(dir / "c.toml", "--status");
+    EXPECT_EQ(status.code, 0) << status;
+    EXPECT_THAT(status.output, HasSubstr("2 cases: 2 done, 0 running, 0 queued, 0 pending")) << status;
+    lose_database(emptied);
+    EXPECT_EQ(campaign::run_sweep(dir / "c.toml", opt), 0);
+    Db d(db());
+    EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'done' AND attempts = 0"), 2) << "a case ran again";
+    EXPECT_EQ(d.count("SELECT count(*) FROM events WHERE event = 'adopted'"), 2);
+    EXPECT_EQ(d.count("SELECT count(*) FROM results WHERE replicas_done = 1"), 2);
+    for (const auto& c : cp.cases) EXPECT_EQ(slurp(out() / c.dir / "summary.json"), summaries[c.dir]) << c.dir;
+  }
+  // A finished directory whose case.toml is another case's (or missing) is never run over.
+  const fs::path one = out() / cp.cases[0].dir;
+  spit(one / "case.toml", std::regex_replace(slurp(one / "case.toml"), std::regex("\nseed = 1\n"), "\nseed = 7\n"));
+  for (const bool missing : {false, true}) {
+    if (missing) fs::remove(one / "case.toml");
+    lose_database(false);
+    std::string message;
+    try {
+      campaign::run_sweep(dir / "c.toml", opt);
+    } catch (const Error& e) {
+      message = e.what();
+    }
+    EXPECT_THAT(message, HasSubstr(one.string() + " holds a finished run (summary.json)"));
+    EXPECT_THAT(message, HasSubstr(missing ? "it has no case.toml" : "run.seed = 7 there, 1 in the campaign"));
+    EXPECT_THAT(message, HasSubstr("Move the directory elsewhere"));
+    EXPECT_EQ(slurp(one / "summary.json"), summaries[cp.cases[0].dir]);
+  }
 }
 
 // After a change to the steady-state rule: --rerun-unsteady runs again the
