@@ -12,6 +12,7 @@
 #include "io/atomic_file.hpp"
 #include "io/file_lock.hpp"
 #include "nlohmann/json.hpp"
+#include "run/bed_cache.hpp"
 #include "run/drag_run.hpp"
 #include "run/engine_setup.hpp"
 #include "run/stop.hpp"
@@ -195,12 +196,16 @@ Pour start_pour(const config::Config& c, scene::Scene sc, const std::string& key
                             c.source, c.bed.settle_max_time, ts.dt, ts.source, c.bed.settle_max_time / ts.dt, kMaxSteps));
   auto ep = engine_params(c, ts.dt, c.bed.width);
   ep.y_ceiling = top_of(p.scene.particles) + 100;
-  if (!opt.pour_file.empty() && fs::exists(opt.pour_file)) {
-    auto ck = io::read_checkpoint(opt.pour_file);
-    if (ck.meta.value("kind", "") != "pour" || ck.meta.value("bed_key", "") != key || ck.dt != ts.dt)
-      throw Error(fmt::format("{}: not an interrupted pour of this bed (its kind, bed key or dt differ); remove it to "
-                              "pour the bed from the start",
-                              opt.pour_file.string()));
+  std::optional<io::Checkpoint> kept;
+  if (!opt.pour_file.empty())
+    kept = read_cache_entry(opt.pour_file, "an interrupted pour of this bed", Unusable::SetAside,
+                            [&](const io::Checkpoint& ck) {
+                              const bool ours = ck.meta.value("kind", "") == "pour" && ck.meta.contains("last_height") &&
+                                                ck.meta.value("bed_key", "") == key && ck.dt == ts.dt;
+                              return ours ? std::string() : std::string("its kind, bed key or time step differ");
+                            });
+  if (kept) {
+    auto ck = std::move(*kept);
     p.resume = scene::SettleState{ck.meta.at("last_height").get<double>(), std::nullopt};
     if (ck.meta.contains("quiet_since")) p.resume->quiet_since = ck.meta.at("quiet_since").get<std::int64_t>();
     p.wall_before = ck.meta.value("prepare_wall_seconds", 0.0);
@@ -345,14 +350,17 @@ io::Checkpoint obtain_base_bed(const config::Config& c, const PrepareOptions& op
   }
   const fs::path file = fs::path(c.bed.cache) / fmt::format("bed-base-{}.ckpt", base_bed_key(base));
   io::require_writable_directory(file);
-  fs::path lock_file = file;
-  lock_file.replace_extension(".lock");
-  io::FileLock lock(lock_file, io::FileLock::Mode::Wait, {}, [&] {
+  io::FileLock lock(cache_lock_of(file), io::FileLock::Mode::Wait, {}, [&] {
     say(quiet, fmt::format("[prepare] waiting for the shared bed {}: another process is pouring it", file.string()));
   });
-  if (fs::exists(file)) {
+  const auto problem = [](const io::Checkpoint& ck) {
+    return ck.meta.value("kind", "") == "base-bed" && ck.meta.contains("surface_height")
+               ? std::string()
+               : std::string("not a bed poured without an intruder");
+  };
+  if (auto ck = read_cache_entry(file, "the cached shared bed", Unusable::SetAside, problem)) {
     say(quiet, fmt::format("[prepare] the shared bed {} (cached)", file.string()));
-    return io::read_checkpoint(file);
+    return std::move(*ck);
   }
   po.pour_file = pour_file_of(file);
   auto ck = prepare_base_bed(base, po);
@@ -470,14 +478,31 @@ io::Checkpoint obtain_bed(const config::Config& c, const std::optional<fs::path>
     return ck;
   }
   fs::path cached;
+  const auto problem = [&](const io::Checkpoint& ck) {
+    if (!ck.meta.contains("intruder")) return std::string("it has no intruder in its metadata");
+    const std::string key = ck.meta.value("bed_key", bed_key(c));  // beds cached before the key was kept have none
+    return key == bed_key(c) ? std::string() : fmt::format("it is the bed of key {}", key);
+  };
   if (!c.bed.cache.empty()) {
     cached = fs::path(c.bed.cache) / fmt::format("bed-{}.ckpt", bed_key(c));
-    if (fs::exists(cached)) {
+    if (auto ck = read_cache_entry(cached, "the cached bed", Unusable::Skip, problem)) {
       origin = cached.string() + " (cached)";
-      return io::read_checkpoint(cached);
+      return std::move(*ck);
     }
   }
-  if (!cached.empty()) io::require_writable_directory(cached);  // before the pour, which may take minutes
+  std::optional<io::FileLock> lock;
+  if (!cached.empty()) {
+    io::require_writable_directory(cached);  // before the pour, which may take minutes
+    // One pour of a bed at a time: the runs that need it wait for the first
+    // and read what it cached. Under the lock an unusable entry is moved aside.
+    lock.emplace(cache_lock_of(cached), io::FileLock::Mode::Wait, std::function<std::string()>{}, [&] {
+      say(quiet, fmt::format("[prepare] waiting for the bed {}: another process is pouring it", cached.string()));
+    });
+    if (auto ck = read_cache_entry(cached, "the cached bed", Unusable::SetAside, problem)) {
+      origin = cached.string() + " (cached)";
+      return std::move(*ck);
+    }
+  }
   PrepareOptions po;
   po.quiet = quiet;
   if (!cached.empty()) po.pour_file = pour_file_of(cached);

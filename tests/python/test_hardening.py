@@ -310,3 +310,28 @@ def test_open_campaign_takes_any_path_read_only(tmp_path, name):
     (d / "junk.sqlite").write_text("not a database at all\n")
     with pytest.raises(dragdem.Error, match="not a campaign database"):
         dragdem.open_campaign(d / "junk.sqlite").cases
+
+
+# --- a damaged bed cache (defect 20) -------------------------------------------
+
+def test_a_damaged_cached_bed_is_moved_aside_and_poured_again(tiny_toml, tmp_path, capfd):
+    """Engine.from_config and dragdem.run read the cache through the same
+    reader as the command line: a damaged entry is kept aside, byte for
+    byte, and the bed poured again, instead of an error on every call."""
+    cache = tmp_path / "beds"
+    cfg = dragdem.load_config(tiny_toml, [f'bed.cache="{cache}"'])
+    first = dragdem.run(cfg, output=tmp_path / "first")
+    (bed,) = cache.glob("bed-*.ckpt")
+    for n, make in enumerate([lambda: dragdem.Engine.from_config(cfg),
+                              lambda: dragdem.run(cfg, output=tmp_path / "again")], start=1):
+        damaged = bed.read_bytes()[:200]
+        bed.write_bytes(damaged)
+        capfd.readouterr()
+        make()
+        err = capfd.readouterr().err
+        assert f"moved aside as {bed}.corrupt-{n}" in err
+        assert (cache / f"{bed.name}.corrupt-{n}").read_bytes() == damaged
+        dragdem.read_checkpoint(str(bed))  # a good bed again
+    again = tmp_path / "again" / "series.csv"
+    assert again.read_text() == (tmp_path / "first" / "series.csv").read_text()
+    assert first.summary["status"] == "ok"

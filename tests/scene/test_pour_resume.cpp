@@ -182,20 +182,19 @@ TEST_F(PourResume, StoringTheBedRemovesItsPourCheckpoint) {
   EXPECT_FALSE(fs::exists(pour)) << "a finished pour leaves only its bed";
 }
 
-TEST_F(PourResume, APourOfAnotherBedIsRefusedAndKept) {
+// Another bed's pour under this bed's name is not continued: it is moved
+// aside, byte for byte (issue 34, defect 20: it used to fail every
+// preparation of the bed), and the bed poured from the start.
+TEST_F(PourResume, APourOfAnotherBedIsKeptAsideAndThisBedPouredFromTheStart) {
   const fs::path pour = kRoot / "other.pour.ckpt";
   auto other = tiny();
   other.run.seed = 7;
   EXPECT_THROW(run::prepare_bed(other, stopping_at(40, pour)), run::Interrupted);
   const auto before = io::read_file(pour);
-  try {
-    run::prepare_bed(tiny(), stopping_at({}, pour));
-    FAIL() << "a pour of another bed was continued";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("other.pour.ckpt"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("not an interrupted pour of this bed"), std::string::npos) << e.what();
-  }
-  EXPECT_EQ(io::read_file(pour), before);
+  const auto bed = run::prepare_bed(tiny(), stopping_at({}, pour));
+  EXPECT_TRUE(state_of(bed) == state_of(run::prepare_bed(tiny(), stopping_at({}, {}))))
+      << "not this bed's pour from the start";
+  EXPECT_EQ(io::read_file(pour.string() + ".corrupt-1"), before);
 }
 
 }  // namespace
