@@ -19,6 +19,7 @@
 #include "config/cli_numbers.hpp"
 #include "config/config.hpp"
 #include "core/error.hpp"
+#include "core/printable.hpp"
 #include "core/version.hpp"
 #include "fmt/format.h"
 #include "fmt/ranges.h"
@@ -123,7 +124,7 @@ std::optional<std::string> unknown_subcommand(CLI::App& app, int argc, char** ar
   }
   return fmt::format("dragdem: error: unknown subcommand '{}'; the subcommands are {}\nRun with --help for more "
                      "information.\n",
-                     argv[1], fmt::join(names, ", "));
+                     printable(argv[1], 200), fmt::join(names, ", "));
 }
 
 struct RunCommand {
@@ -515,7 +516,7 @@ int main(int argc, char** argv) {
   Commands commands;
   commands.add(app);
   app.failure_message([](const CLI::App*, const CLI::Error& e) {
-    return fmt::format("dragdem: error: {}\nRun with --help for more information.\n", e.what());
+    return fmt::format("dragdem: error: {}\nRun with --help for more information.\n", printable(e.what()));
   });
   if (const auto unknown = unknown_subcommand(app, argc, argv)) {
     std::fputs(unknown->c_str(), stderr);
@@ -534,13 +535,14 @@ int main(int argc, char** argv) {
     // std::fputs, not fmt::print: when stderr cannot be written either (a
     // full disk under a redirected stderr), fmt::print would throw from here
     // and turn the exit code into an abort.
-    std::fputs(fmt::format("dragdem: {}\n", e.what()).c_str(), stderr);
+    std::fputs(fmt::format("dragdem: {}\n", printable(e.what())).c_str(), stderr);
     return 130;
   } catch (const SimulationError& e) {
-    std::fputs(fmt::format("dragdem: simulation stopped: {}\n", e.what()).c_str(), stderr);
+    std::fputs(fmt::format("dragdem: simulation stopped: {}\n", printable(e.what())).c_str(), stderr);
     return 2;
   } catch (const std::exception& e) {
-    std::fputs(fmt::format("dragdem: error: {}\n", e.what()).c_str(), stderr);
+    // Messages quote files (a dump's line, a result file's error): shown escaped, never raw.
+    std::fputs(fmt::format("dragdem: error: {}\n", printable(e.what())).c_str(), stderr);
     return 1;
   }
 }

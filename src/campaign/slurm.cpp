@@ -14,6 +14,7 @@
 #include "campaign/reuse.hpp"
 #include "campaign/slurm_task.hpp"
 #include "core/error.hpp"
+#include "core/printable.hpp"
 #include "fmt/format.h"
 #include "io/atomic_file.hpp"
 
@@ -191,7 +192,7 @@ void print_status(const Campaign& cp, const std::map<std::string, Row>& rows,
     if (r) line += fmt::format(" started {} wall {:.0f} s, {} attempt{}", time_text(r->started), r->wall, r->attempts,
                                r->attempts == 1 ? "" : "s");
     if (state == ClusterState::Failed && r) line += " | " + r->error.substr(0, r->error.find('\n'));
-    fmt::print("{}\n", line);
+    fmt::print("{}\n", printable(line));  // a result file's error, shown escaped
   }
   fmt::print("[sweep] {}: {} cases: {} done, {} running, {} queued, {} pending, {} failed{}\n", cp.name, cp.cases.size(),
              n[ClusterState::Done], n[ClusterState::Running], n[ClusterState::Queued], n[ClusterState::Pending],
@@ -225,7 +226,7 @@ CollectCounts collect_results(const Campaign& cp, Database& db) {
       const auto s = read_summary(cp.output / c.dir, &why);
       if (!s) {  // its directory was removed or damaged since: leave the case to be run again
         fmt::print(stderr, "[sweep] {}: warning: {} says done but {}; the case is not recorded\n", cp.name,
-                   result_file(cp, c).string(), why);
+                   result_file(cp, c).string(), printable(why));
         continue;
       }
       record_done(db, cp, c, row.id, s->first, s->second, r->started, r->finished, r->wall, "done",

@@ -33,6 +33,7 @@
 #include "campaign/reuse.hpp"
 #include "campaign/slurm.hpp"
 #include "core/error.hpp"
+#include "core/printable.hpp"
 #include "fmt/format.h"
 #include "fmt/ranges.h"
 #include "io/atomic_file.hpp"
@@ -434,7 +435,7 @@ void Sweep::record_failed(std::size_t i, const std::string& error, double finish
   campaign::record_failed(*db_, ids_[i], error, finished, wall);
   status_[i] = CaseStatus::Failed;
   ++failed_now_;
-  fmt::print(stderr, "[sweep] FAILED {}: {}\n", where(i), error);
+  fmt::print(stderr, "[sweep] FAILED {}: {}\n", where(i), printable(error));  // the log's tail, escaped
   std::fflush(stderr);
 }
 
