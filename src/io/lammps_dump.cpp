@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <optional>
 #include <string_view>
 #include <utility>
 
 #include "core/error.hpp"
+#include "core/printable.hpp"
 
 namespace dragdem::io {
 
@@ -103,17 +105,35 @@ class DumpParser {
   DumpParser(const std::filesystem::path& path, std::string text)
       : path_(path), text_(std::move(text)) {}
 
-  std::vector<DumpFrameData> parse() {
+  // Every frame; a last frame that the file ends in (a run killed while it
+  // wrote it, a copy cut short) is left out when `cut` is given and complete
+  // frames come before it, and `cut` says so.
+  std::vector<DumpFrameData> parse(std::string* cut) {
     std::vector<DumpFrameData> frames;
     while (next_line()) {
       if (line_.find_first_not_of(" \t\r") == std::string_view::npos) continue;
-      frames.push_back(frame());
+      const std::size_t first_line = line_no_;
+      try {
+        frames.push_back(frame(frames.empty() ? std::nullopt : std::optional(frames.back().size())));
+      } catch (const Error& e) {
+        if (!cut || frames.empty() || !cut_short_) throw;
+        *cut = fmt::format("the frame from line {} on is cut short and left out ({}); the {} frames before it are "
+                           "complete",
+                           first_line, e.what(), frames.size());
+        break;
+      }
     }
     return frames;
   }
 
  private:
-  [[noreturn]] void fail(const std::string& what) const {
+  // What a message quotes of the file: escaped and cut, for a terminal.
+  static std::string shown(std::string_view text) { return printable(text, 80); }
+  // `cut_short`: the failure is the file's end (or on its last line), not a
+  // damaged line inside it.
+  [[noreturn]] void fail(const std::string& what) { fail(what, pos_ >= text_.size()); }
+  [[noreturn]] void fail(const std::string& what, bool cut_short) {
+    cut_short_ = cut_short;
     throw Error(fmt::format("{}:{}: {}", path_.string(), line_no_, what));
   }
   bool next_line() {
@@ -132,16 +152,16 @@ class DumpParser {
   void expect_item(std::string_view item) {
     require_line(fmt::format("'ITEM: {}'", item).c_str());
     if (line_.substr(0, 6 + item.size()) != fmt::format("ITEM: {}", item))
-      fail(fmt::format("expected 'ITEM: {}', found '{}'", item, line_));
+      fail(fmt::format("expected 'ITEM: {}', found '{}'", item, shown(line_)));
   }
-  double number(std::string_view t, std::string_view what) const {
+  double number(std::string_view t, std::string_view what) {
     double v = 0;
-    if (!parse_double(t, v)) fail(fmt::format("{}: '{}' is not a number", what, t));
+    if (!parse_double(t, v)) fail(fmt::format("{}: '{}' is not a number", what, shown(t)));
     return v;
   }
-  std::int64_t integer(std::string_view t, std::string_view what) const {
+  std::int64_t integer(std::string_view t, std::string_view what) {
     std::int64_t v = 0;
-    if (!parse_int64(t, v)) fail(fmt::format("{}: '{}' is not an integer", what, t));
+    if (!parse_int64(t, v)) fail(fmt::format("{}: '{}' is not an integer", what, shown(t)));
     return v;
   }
   std::string_view first_word() const {
@@ -152,9 +172,11 @@ class DumpParser {
     require_line("box bounds");
     const auto t = split_ws(line_);
     if (t.size() != 2)
-      fail(fmt::format("box bounds along {}: expected 'lo hi', found '{}'", axis, line_));
+      fail(fmt::format("box bounds along {}: expected 'lo hi', found '{}'", axis, shown(line_)));
     lo = number(t[0], "box bound");
     hi = number(t[1], "box bound");
+    if (!std::isfinite(lo) || !std::isfinite(hi) || lo > hi)
+      fail(fmt::format("box bounds along {}: '{}': expected finite numbers lo <= hi", axis, shown(line_)));
   }
 
   // Which column feeds which vector.
@@ -175,7 +197,7 @@ class DumpParser {
 
   // The target of each column: the first of x / xu / xs (and y..., radius /
   // diameter) that appears wins.
-  std::vector<Target> column_targets(const std::vector<std::string>& columns) const {
+  std::vector<Target> column_targets(const std::vector<std::string>& columns) {
     std::vector<Target> target(columns.size(), kIgnore);
     std::vector<bool> taken(kFy + 1, false);
     for (std::size_t c = 0; c < columns.size(); ++c) {
@@ -189,22 +211,27 @@ class DumpParser {
     return target;
   }
 
-  // TIMESTEP, NUMBER OF ATOMS, BOX BOUNDS and the ATOMS line; returns the number of atoms.
-  std::size_t header(DumpFrameData& f) {
+  // TIMESTEP, NUMBER OF ATOMS, BOX BOUNDS and the ATOMS line; returns the
+  // number of atoms. `previous`: the atom count of the frame before.
+  std::size_t header(DumpFrameData& f, std::optional<std::size_t> previous) {
     if (line_.substr(0, 14) != "ITEM: TIMESTEP")
-      fail(fmt::format("expected 'ITEM: TIMESTEP', found '{}'", line_));
+      fail(fmt::format("expected 'ITEM: TIMESTEP', found '{}'", shown(line_)));
     require_line("the timestep");
     f.timestep = integer(first_word(), "timestep");
+    if (f.timestep < 0) fail(fmt::format("timestep {}: expected a step >= 0", f.timestep));
     expect_item("NUMBER OF ATOMS");
     require_line("the number of atoms");
     const std::int64_t n = integer(first_word(), "number of atoms");
     if (n < 0) fail("negative number of atoms");
     // Every atom takes a line of at least two bytes: a count the rest of the
-    // file cannot hold is refused before anything is allocated for it.
-    if (static_cast<std::uint64_t>(n) > (text_.size() - std::min(pos_, text_.size())) / 2)
+    // file cannot hold is refused before anything is allocated for it. The
+    // count of the frame before, so held, is a frame cut short.
+    const std::size_t left = text_.size() - std::min(pos_, text_.size());
+    if (static_cast<std::uint64_t>(n) > left / 2)
       fail(fmt::format("the header says {} atoms, more than the {} bytes left in the file can hold (a corrupt or "
                        "truncated dump?)",
-                       n, text_.size() - std::min(pos_, text_.size())));
+                       n, left),
+           previous == static_cast<std::size_t>(n));
     expect_item("BOX BOUNDS");
     const auto words = split_ws(line_.substr(16));
     for (auto w : words)
@@ -269,9 +296,9 @@ class DumpParser {
     }
   }
 
-  DumpFrameData frame() {
+  DumpFrameData frame(std::optional<std::size_t> previous) {
     DumpFrameData f;
-    const std::size_t count = header(f);
+    const std::size_t count = header(f, previous);
     const std::vector<Target> target = column_targets(f.columns);
     allocate(f, target, count);
     for (std::size_t i = 0; i < count; ++i) atom(f, target, i, count);
@@ -283,13 +310,14 @@ class DumpParser {
   std::size_t pos_ = 0;
   std::size_t line_no_ = 0;
   std::string_view line_;
+  bool cut_short_ = false;  // of the last failure
 };
 
 }  // namespace
 
-std::vector<DumpFrameData> read_dump_frames(const std::filesystem::path& path) {
+std::vector<DumpFrameData> read_dump_frames(const std::filesystem::path& path, std::string* cut) {
   DumpParser parser(path, read_text_file(path));
-  return parser.parse();
+  return parser.parse(cut);
 }
 
 }  // namespace dragdem::io

@@ -79,8 +79,11 @@ struct DumpFrameData {
 // Reads every frame of a LAMMPS text dump (plain or gzip) that has an id
 // column and x and y coordinates. Throws Error naming the file and line on
 // anything it cannot read (a truncated frame, a triclinic box, a field that
-// is not a number, a frame without id / x / y).
-std::vector<DumpFrameData> read_dump_frames(const std::filesystem::path& path);
+// is not a number, a negative timestep, box bounds that are not finite lo <=
+// hi, a frame without id / x / y). With `cut`, a last frame that the file
+// ends in (a run killed while writing it, a copy cut short) is left out when
+// complete frames come before it, and `cut` says so ("" when none was).
+std::vector<DumpFrameData> read_dump_frames(const std::filesystem::path& path, std::string* cut = nullptr);
 
 // The first `n` frames of a text of frames that each start with
 // "ITEM: TIMESTEP" (a dump, or a dump local); Error when it has fewer.

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <numbers>
 #include <unordered_map>
@@ -13,6 +14,7 @@
 #include "body/exact_outline.hpp"
 #include "config/config.hpp"
 #include "core/error.hpp"
+#include "core/printable.hpp"
 #include "io/atomic_file.hpp"
 #include "observe/contact_forces.hpp"
 #include "run/engine_setup.hpp"
@@ -190,9 +192,20 @@ Frame frame_from_dump(const RunInfo& run, const io::DumpFrameData& d, const fs::
   f.speed.resize(n);
   // Dump ids are the stable ids + 1 (LAMMPS ids start at 1).
   std::unordered_map<std::uint32_t, std::size_t> row_of_id;
+  // A grain of this run is a disk of positive radius under the box's width,
+  // somewhere near the box, moving at a finite speed.
+  constexpr double kFar = 1e9;
   for (std::size_t i = 0; i < n; ++i) {
     if (d.id[i] < 1 || static_cast<std::size_t>(d.id[i]) > n)
       throw fail(fmt::format("atom id {} is outside 1..{}: the dump does not belong to this run", d.id[i], n));
+    if (!(std::abs(d.x[i]) < kFar) || !(std::abs(d.y[i]) < kFar))
+      throw fail(fmt::format("atom {} at ({}, {}): expected a finite position within {:.0e} d", d.id[i], d.x[i],
+                             d.y[i], kFar));
+    if (!(d.radius[i] > 0) || !(d.radius[i] <= f.box_width))
+      throw fail(fmt::format("atom {}: radius {}: expected a positive radius under the box width {}", d.id[i],
+                             d.radius[i], f.box_width));
+    if (!std::isfinite(d.vx[i]) || !std::isfinite(d.vy[i]))
+      throw fail(fmt::format("atom {}: velocity ({}, {}): expected finite numbers", d.id[i], d.vx[i], d.vy[i]));
     const auto id = static_cast<std::uint32_t>(d.id[i] - 1);
     row_of_id[id] = i;
     f.role[i] = ps.role[ps.index_of_id(id)];
@@ -291,7 +304,10 @@ template <class Draw>
 void for_images(double x, double reach, double width, const Region& r, Draw draw) {
   if (!(width > 0)) return draw(x);
   const double kmin = std::ceil((r.x0 - reach - x) / width), kmax = std::floor((r.x1 + reach - x) / width);
-  for (double k = kmin; k <= kmax; ++k) draw(x + k * width);
+  // A region holds a few images of a disk: a count beyond that (a value far
+  // out, where k + 1 == k, looped for ever) draws none.
+  if (!(kmax - kmin < 1000) || !(std::abs(kmin) < 1e15)) return;
+  for (int j = 0; kmin + j <= kmax; ++j) draw(x + (kmin + j) * width);
 }
 
 struct Style {
@@ -515,13 +531,16 @@ std::vector<Written> snapshot(const SnapshotRequest& req) {
   if (!fs::exists(dump))
     throw Error(fmt::format("--time needs dump frames, but '{}' does not exist (run with output.dump_every > 0)",
                             dump.string()));
-  const auto frames = io::read_dump_frames(dump);
-  std::vector<std::size_t> picks;
-  for (double t : req.times) picks.push_back(nearest_frame(run, frames, t, dump));
+  std::string cut;  // a last frame cut short (a run killed while writing it): the others are shown
+  const auto frames = io::read_dump_frames(dump, &cut);
+  if (!cut.empty()) std::fputs(("[snapshot] note: " + printable(cut) + "\n").c_str(), stderr);
+  // Every frame read and checked before anything is written.
+  std::vector<Frame> picked;
+  for (double t : req.times)
+    picked.push_back(frame_from_dump(run, frames[nearest_frame(run, frames, t, dump)], dump));
   make_out();
-  for (std::size_t k = 0; k < picks.size(); ++k)
-    written.push_back(render_one(frame_from_dump(run, frames[picks[k]], dump), req.options,
-                                 out / snapshot_name(req.times[k])));
+  for (std::size_t k = 0; k < picked.size(); ++k)
+    written.push_back(render_one(picked[k], req.options, out / snapshot_name(req.times[k])));
   return written;
 }
 

@@ -7,6 +7,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "core/error.hpp"
@@ -91,6 +92,78 @@ TEST_F(DumpTest, AnAtomCountTheFileCannotHoldIsRefusedBeforeAllocating) {
     EXPECT_THAT(e.what(), HasSubstr("huge.lammpstrj"));
     EXPECT_THAT(e.what(), HasSubstr("99999999999999 atoms"));
   }
+}
+
+// Issue 34: headers no LAMMPS writes are refused naming the file, the line
+// and the field; what they quote is escaped and cut.
+TEST_F(DumpTest, MalformedHeadersAreRefusedNamingTheLineAndTheField) {
+  const auto frame = [](const std::string& step, const std::string& n, const std::string& x, const std::string& y) {
+    return "ITEM: TIMESTEP\n" + step + "\nITEM: NUMBER OF ATOMS\n" + n + "\nITEM: BOX BOUNDS pp ff pp\n" + x + "\n" +
+           y + "\n-0.5 0.5\nITEM: ATOMS id type x y\n1 1 0.5 0.5\n";
+  };
+  const std::string garbage = "\x1b[2J\x1b]0;owned\x07" + std::string(3000, '\xff');
+  const std::vector<std::tuple<std::string, std::string, std::string>> cases = {
+      {"huge count", frame("0", "99999999999999", "0 1", "0 1"), ":4: the header says 99999999999999 atoms"},
+      {"count too big for int64", frame("0", "99999999999999999999", "0 1", "0 1"), ":4: number of atoms"},
+      {"count of two signs", frame("0", "+-1", "0 1", "0 1"), ":4: number of atoms: '+-1' is not an integer"},
+      {"negative count", frame("0", "-1", "0 1", "0 1"), ":4: negative number of atoms"},
+      {"negative timestep", frame("-5", "1", "0 1", "0 1"), ":2: timestep -5: expected a step >= 0"},
+      {"timestep too big", frame("99999999999999999999", "1", "0 1", "0 1"), ":2: timestep"},
+      {"nan bound", frame("0", "1", "nan 1", "0 1"), ":6: box bounds along x: 'nan 1': expected finite"},
+      {"inf bound", frame("0", "1", "0 1", "0 inf"), ":7: box bounds along y"},
+      {"reversed bounds", frame("0", "1", "1 0", "0 1"), ":6: box bounds along x: '1 0': expected finite"},
+      {"garbage", "ITEM: TIMESTEP\n0\n" + garbage + "\n", ":3: expected 'ITEM: NUMBER OF ATOMS', found '\\x1b[2J"},
+  };
+  for (const auto& [what, text, needle] : cases) {
+    spit(dir / "bad.lammpstrj", text);
+    try {
+      (void)read_dump_frames(dir / "bad.lammpstrj");
+      ADD_FAILURE() << what << ": accepted";
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("bad.lammpstrj" + needle)) << what;
+      EXPECT_EQ(std::string(e.what()).find('\x1b'), std::string::npos) << what;
+      EXPECT_LT(std::string(e.what()).size(), 600u) << what;
+    }
+  }
+}
+
+// A dump that ends inside its last frame (a run killed while writing it)
+// gives its complete frames when the caller asks (`cut`), saying what was
+// left out; cut in its only frame, or read without `cut`, it is refused.
+TEST_F(DumpTest, AFileCutInItsLastFrameGivesItsCompleteFrames) {
+  const Disks d(40, 3);
+  const auto path = dir / "three.dump";
+  {
+    DumpWriter w(path);
+    for (int k = 1; k <= 3; ++k) w.write(d.frame(100 * k));
+    w.close();
+  }
+  const std::string text = slurp(path);
+  const std::size_t third = text.rfind("ITEM: TIMESTEP");
+  const std::size_t atoms = text.find("ITEM: ATOMS", third);
+  // Cut inside an atom line, between two, right after the header, inside the header.
+  for (const std::size_t at : {text.size() - 25, text.rfind('\n', text.size() - 100) + 1, text.find('\n', atoms) + 1,
+                               third + 20}) {
+    SCOPED_TRACE(at);
+    spit(dir / "cut.dump", text.substr(0, at));
+    std::string cut;
+    const auto frames = read_dump_frames(dir / "cut.dump", &cut);
+    ASSERT_EQ(frames.size(), 2u);
+    EXPECT_EQ(frames.back().timestep, 200);
+    EXPECT_THAT(cut, HasSubstr("cut short and left out"));
+    EXPECT_THAT(cut, HasSubstr("the 2 frames before it are complete"));
+    EXPECT_THROW((void)read_dump_frames(dir / "cut.dump"), Error);
+  }
+  std::string cut;
+  EXPECT_EQ(read_dump_frames(path, &cut).size(), 3u);
+  EXPECT_EQ(cut, "");
+  spit(dir / "one.dump", text.substr(0, text.find("ITEM: TIMESTEP", 1) - 40));
+  EXPECT_THROW((void)read_dump_frames(dir / "one.dump", &cut), Error) << "no complete frame";
+  // A damaged line inside the file is no cut: refused.
+  std::string damaged = text;
+  damaged.replace(damaged.find('\n', atoms) + 1, 2, "xx");
+  spit(dir / "damaged.dump", damaged);
+  EXPECT_THROW((void)read_dump_frames(dir / "damaged.dump", &cut), Error);
 }
 
 TEST_F(DumpTest, HeaderIsWhatOvitoExpects) {

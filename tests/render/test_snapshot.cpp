@@ -17,9 +17,11 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "fmt/format.h"
@@ -389,6 +391,58 @@ TEST_F(Snapshot, MissingOrUnreadableInputIsRejected) {
   EXPECT_TRUE(rejected(cli({"snapshot", "garbage"}), {"garbage/final.ckpt", "not a dragdem checkpoint"}));
   EXPECT_TRUE(rejected(cli({"snapshot", "tiny.toml"}), {"tiny.toml", "not a directory"}));
   EXPECT_FALSE(fs::exists(root() / "garbage" / "snapshots"));
+}
+
+// `text` (a dump) with field `field` (0-based) of frame `frame`'s first atom line set to `value`.
+std::string with_atom_field(std::string text, int frame, int field, const std::string& value) {
+  std::size_t at = 0;
+  for (int k = 0; k <= frame; ++k) at = text.find("ITEM: ATOMS", at) + 1;
+  const std::size_t line = text.find('\n', at) + 1, end = text.find('\n', line);
+  std::istringstream in(text.substr(line, end - line));
+  std::vector<std::string> words{std::istream_iterator<std::string>(in), {}};
+  words.at(static_cast<std::size_t>(field)) = value;
+  std::string joined;
+  for (const auto& w : words) joined += (joined.empty() ? "" : " ") + w;
+  return text.replace(line, end - line, joined);
+}
+
+// A dump's values that no run writes (a far position, a huge or empty
+// radius, a NaN speed) are refused naming the atom: x = 1e300 or inf drew for ever.
+TEST_F(Snapshot, ADumpsImpossibleValuesAreRefusedNamingTheAtom) {
+  const auto run = render::read_run(run_dir());
+  const auto frames = io::read_dump_frames(run_dir() / "dump.lammpstrj");
+  const std::string t = fmt::format("{:.6g}", render::frame_time(run, frames[1]));
+  const std::string dump = slurp(run_dir() / "dump.lammpstrj");
+  fs::create_directories(root() / "bad");
+  fs::copy_file(run_dir() / "final.ckpt", root() / "bad" / "final.ckpt", fs::copy_options::overwrite_existing);
+  for (const auto& [field, value, needle] : std::vector<std::tuple<int, std::string, std::string>>{
+           {2, "inf", "expected a finite position"}, {2, "1e300", "expected a finite position"},
+           {3, "-1e300", "expected a finite position"}, {5, "1e308", "expected a positive radius"},
+           {5, "0", "expected a positive radius"}, {6, "nan", "velocity"}}) {
+    SCOPED_TRACE(value);
+    std::ofstream(root() / "bad" / "dump.lammpstrj") << with_atom_field(dump, 1, field, value);
+    EXPECT_TRUE(rejected(cli({"snapshot", "bad", "--time", t}), {"bad/dump.lammpstrj", "atom ", needle}));
+  }
+  EXPECT_FALSE(fs::exists(root() / "bad" / "snapshots"));
+}
+
+// A dump cut inside its last frame (a run killed while writing it) still
+// shows its complete frames, saying that the last was left out.
+TEST_F(Snapshot, ADumpCutInItsLastFrameShowsItsCompleteFrames) {
+  const auto run = render::read_run(run_dir());
+  const auto frames = io::read_dump_frames(run_dir() / "dump.lammpstrj");
+  ASSERT_GE(frames.size(), 3u);
+  const std::string dump = slurp(run_dir() / "dump.lammpstrj");
+  fs::create_directories(root() / "cut");
+  fs::copy_file(run_dir() / "final.ckpt", root() / "cut" / "final.ckpt", fs::copy_options::overwrite_existing);
+  std::ofstream(root() / "cut" / "dump.lammpstrj") << dump.substr(0, dump.size() - 300);
+  const auto time_of = [&](std::size_t k) { return fmt::format("{:.6g}", render::frame_time(run, frames[k])); };
+  const Result r = cli({"snapshot", "cut", "--time", time_of(0), "--width", "100"});
+  EXPECT_EQ(r.code, 0) << r;
+  EXPECT_THAT(r.output, HasSubstr("[snapshot] note: "));
+  EXPECT_THAT(r.output, HasSubstr("cut short and left out"));
+  EXPECT_TRUE(rejected(cli({"snapshot", "cut", "--time", time_of(frames.size() - 1)}),
+                       {"--time", time_of(0) + " .. " + time_of(frames.size() - 2)}));
 }
 
 TEST_F(Snapshot, BadOptionsAreRejected) {
