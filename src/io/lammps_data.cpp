@@ -13,6 +13,7 @@
 #include <unordered_map>
 
 #include "core/error.hpp"
+#include "core/printable.hpp"
 #include "io/atomic_file.hpp"
 
 namespace dragdem::io {
@@ -113,6 +114,8 @@ class Parser {
   LammpsData parse();
 
  private:
+  // What a message quotes of the file: escaped and cut, for a terminal.
+  static std::string shown(std::string_view text) { return printable(text, 80); }
   [[noreturn]] void fail(std::size_t line, const std::string& what) const {
     throw Error(fmt::format("{}:{}: {}", path_.string(), line, what));
   }
@@ -120,7 +123,7 @@ class Parser {
     throw Error(fmt::format("{}: {}", path_.string(), what));
   }
   [[noreturn]] void not_a_line(const Line& l, const char* expected) const {
-    fail(l.number, fmt::format("'{}' is neither {} nor a section name of a LAMMPS data file", join(l.tokens, 0),
+    fail(l.number, fmt::format("'{}' is neither {} nor a section name of a LAMMPS data file", shown(join(l.tokens, 0)),
                                expected));
   }
   std::string truncated_hint(const Line& l) const {
@@ -131,14 +134,14 @@ class Parser {
     double v = 0;
     if (!parse_double(l.tokens[i], v) || !std::isfinite(v))
       fail(l.number,
-           fmt::format("column {} ({}): '{}' is not a finite number", i + 1, name, l.tokens[i]));
+           fmt::format("column {} ({}): '{}' is not a finite number", i + 1, name, shown(l.tokens[i])));
     return v;
   }
   std::int64_t integer(const Line& l, std::size_t i, const char* name) const {
     std::int64_t v = 0;
     if (!parse_int64(l.tokens[i], v))
       fail(l.number,
-           fmt::format("column {} ({}): '{}' is not an integer", i + 1, name, l.tokens[i]));
+           fmt::format("column {} ({}): '{}' is not an integer", i + 1, name, shown(l.tokens[i])));
     return v;
   }
   int small_integer(const Line& l, std::size_t i, const char* name) const {
@@ -170,7 +173,7 @@ class Parser {
 void Parser::set_once(const Line& l, const std::string& key, std::vector<double> values) {
   const auto it = header_.find(key);
   if (it != header_.end() && it->second != values)
-    fail(l.number, fmt::format("header keyword '{}' given twice with different values", key));
+    fail(l.number, fmt::format("header keyword '{}' given twice with different values", shown(key)));
   header_[key] = std::move(values);
 }
 
@@ -249,7 +252,7 @@ void Parser::atoms_section(const Line& head) {
       fail(head.number, fmt::format("the Atoms section is for atom_style '{}'; only atom_style "
                                     "sphere is supported (columns: id type diameter density x "
                                     "y z [ix iy iz])",
-                                    head.comment));
+                                    shown(head.comment)));
   }
   if (!natoms_) fail(head.number, "Atoms section before the header's 'N atoms' line");
   const auto n = static_cast<std::size_t>(*natoms_);
@@ -272,13 +275,18 @@ void Parser::atoms_section(const Line& head) {
     ++next_;
     if (columns == 0) {
       columns = l.tokens.size();
+      // A section marked "# sphere" is atom_style sphere's by its own word: a
+      // wrong column count there is a damaged line or a wrong comment, not another style.
+      if ((columns != 7 && columns != 10) && !head.comment.empty())
+        fail(l.number, fmt::format("the Atoms section is marked '# {}' but its first line has {} columns, where "
+                                   "atom_style sphere has 7 (id type diameter density x y z) or 10 (with image "
+                                   "flags ix iy iz): a damaged line, or another atom style under a wrong comment",
+                                   shown(head.comment), columns));
       if (columns != 7 && columns != 10)
-        fail(
-            l.number,
-            fmt::format("the Atoms section has {} columns; atom_style sphere has 7 (id type "
-                        "diameter density x y z) or 10 (with image flags ix iy iz): this file "
-                        "is of another atom style{}; only atom_style sphere is supported",
-                        columns, head.comment.empty() ? "" : fmt::format(" ('{}')", head.comment)));
+        fail(l.number, fmt::format("the Atoms section has {} columns; atom_style sphere has 7 (id type diameter "
+                                   "density x y z) or 10 (with image flags ix iy iz): this file is of another atom "
+                                   "style; only atom_style sphere is supported",
+                                   columns));
     } else if (l.tokens.size() != columns) {
       fail(l.number, fmt::format("{} columns where the Atoms section has {}{}", l.tokens.size(),
                                  columns, truncated_hint(l)));
@@ -399,7 +407,7 @@ LammpsData Parser::parse() {
     } else {
       fail(head.number, fmt::format("'{}' is not a section name of a LAMMPS data file (Atoms, Velocities, "
                                     "Pair Coeffs, ...)",
-                                    name));
+                                    shown(name)));
     }
   }
   if (masses_line_ != 0)

@@ -320,6 +320,29 @@ TEST_F(LammpsDataTest, AGarbageLineIsNamedNotTakenForTheNextSection) {
                {"count mismatch"});
 }
 
+// Issue 34: a "# sphere" section with 13 columns was "of another atom style ('sphere')".
+TEST_F(LammpsDataTest, ASphereSectionWithTheWrongColumnCountIsNotCalledAnotherStyle) {
+  expect_error("sphere13.data",
+               replace_once(good, "\n1 2 1 1.5 0.5 0.5 0 0 0 0\n", "\n1 2 1 1.5 0.5 0.5 0 0 0 0 7 8 9\n"),
+               {":12:", "marked '# sphere'", "13 columns", "a damaged line, or another atom style"});
+}
+
+// What the messages quote of the file is escaped and cut: no terminal escape, no megabyte line.
+TEST_F(LammpsDataTest, QuotedFileContentIsEscapedAndCut) {
+  const std::string line = "\x1b[2J\x1b[31m" + std::string(5000, 'A');
+  const auto path = dir / "escapes.data";
+  spit(path, replace_once(good, "\n2 2 1 1.5 1.5 0.5", "\n" + line + "\n2 2 1 1.5 1.5 0.5"));
+  try {
+    (void)read_lammps_data(path);
+    FAIL() << "accepted";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.find('\x1b'), std::string::npos) << m;
+    EXPECT_THAT(m, HasSubstr("'\\x1b[2J\\x1b[31mAAA"));
+    EXPECT_LT(m.size(), 600u) << m;
+  }
+}
+
 TEST_F(LammpsDataTest, RejectsNonPositiveDiameterAndDensity) {
   expect_error("zero_d.data", replace_once(good, "\n2 2 1 1.5 1.5", "\n2 2 0 1.5 1.5"),
                {"diameter", "positive"});
