@@ -126,6 +126,25 @@ int conclude(const Case& c, const fs::path& dir, const fs::path& partial, const 
   return st.exited && st.code != 0 ? st.code : 2;
 }
 
+// A count of the result file (attempts, restarts): an integer from 0 to a
+// million, never a value converted past int's range (1e308 was -2147483648).
+int count_field(const json& j, const char* key) {
+  if (!j.contains(key)) return 0;
+  const json& v = j[key];
+  if (!v.is_number_integer() || !(v.get<double>() >= 0 && v.get<double>() <= 1e6))
+    throw Error(fmt::format("{} = {}: expected an integer from 0 to 1000000", key, v.dump()));
+  return static_cast<int>(v.get<std::int64_t>());
+}
+
+// A time of the result file (Unix time, or seconds of wall time): finite and >= 0.
+double seconds_field(const json& j, const char* key) {
+  if (!j.contains(key)) return 0;
+  const json& v = j[key];
+  if (!v.is_number() || !(v.get<double>() >= 0 && v.get<double>() < 1e12))
+    throw Error(fmt::format("{} = {}: expected a number of seconds, finite and >= 0", key, v.dump()));
+  return v.get<double>();
+}
+
 }  // namespace
 
 const char* to_string(TaskOutcome o) {
@@ -153,11 +172,11 @@ std::optional<TaskResult> read_result(const fs::path& file) {
     if (!known) throw Error(fmt::format("unknown outcome '{}'", outcome));
     r.dir = j.at("dir").get<std::string>();
     r.job = j.value("job", "");
-    r.restarts = j.value("restarts", 0);
-    r.attempts = j.value("attempts", 0);
-    r.started = j.value("started", 0.0);
-    r.finished = j.value("finished", 0.0);
-    r.wall = j.value("wall_seconds", 0.0);
+    r.restarts = count_field(j, "restarts");
+    r.attempts = count_field(j, "attempts");
+    r.started = seconds_field(j, "started");
+    r.finished = seconds_field(j, "finished");
+    r.wall = seconds_field(j, "wall_seconds");
     r.checkpoint = j.value("checkpoint", false);
     r.error = j.value("error", "");
     return r;

@@ -13,6 +13,7 @@
 #include <regex>
 #include <string>
 
+#include "../support/command.hpp"
 #include "../support/temp_dir.hpp"
 #include "../support/text.hpp"
 #include "campaign/campaign.hpp"
@@ -408,6 +409,37 @@ TEST_F(Slurm, ResultFilesRoundTripAndAMalformedOneIsNamed) {
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), HasSubstr(file.string()));
   }
+  // Every number is checked, named with its key (attempts = 1e308 was stored as -2147483648).
+  for (const auto& [field, key] : std::vector<std::pair<std::string, std::string>>{
+           {R"("attempts": 1e308)", "attempts = 1e+308"}, {R"("attempts": -1)", "attempts = -1"},
+           {R"("attempts": 2.5)", "attempts = 2.5"}, {R"("restarts": "3")", "restarts = \"3\""},
+           {R"("started": -5)", "started = -5"}, {R"("wall_seconds": 1e300)", "wall_seconds = 1e+300"},
+           {R"("finished": true)", "finished = true"}}) {
+    io::write_file_atomically(file, R"({"outcome": "failed", "dir": "x", )" + field + "}");
+    try {
+      read_result(file);
+      ADD_FAILURE() << "read " << field;
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr(file.string())) << field;
+      EXPECT_THAT(e.what(), HasSubstr(key)) << field;
+    }
+  }
+}
+
+// --status shows what a result file says escaped: an ANSI escape in a task's
+// error reaches the terminal as text, not as a colour.
+TEST_F(Slurm, StatusShowsAResultFilesErrorEscaped) {
+  const auto f = smoke_file();
+  const auto cp = load_campaign(f);
+  TaskResult r;
+  r.outcome = TaskOutcome::Failed;
+  r.dir = cp.cases[0].dir;
+  r.finished = 1000;
+  r.error = "\x1b[31mred\x1b[0m and a bell \a";
+  write_result(result_file(cp, cp.cases[0]), r);
+  const std::string out = dragdem::testing::shell(quote(kCli.string()) + " sweep " + quote(f.string()) + " --status").output;
+  EXPECT_THAT(out, HasSubstr("\\x1b[31mred\\x1b[0m and a bell \\x07")) << out;
+  EXPECT_EQ(out.find('\x1b'), std::string::npos) << out;
 }
 
 }  // namespace
