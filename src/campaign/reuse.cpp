@@ -40,13 +40,18 @@ namespace {
 
 void check_source(const Campaign& cp, const fs::path& file) {
   std::error_code ec;
+  // Its own database first: before the first sweep it does not exist yet, and
+  // "no such campaign database" would send the user looking for the wrong file.
+  const bool own = fs::weakly_canonical(file, ec) == fs::weakly_canonical(cp.database(), ec) ||
+                   fs::equivalent(file, cp.database(), ec);
+  if (own)
+    throw Error(fmt::format("{}: campaign.reuse: '{}' is this campaign's own database (campaign.output/campaign.sqlite); "
+                            "list other campaigns' databases there",
+                            cp.file.string(), file.string()));
   if (!fs::is_regular_file(file))
     throw Error(fmt::format("{}: campaign.reuse: '{}': no such campaign database (expected the campaign.sqlite of "
                             "a campaign whose finished cases this one may take)",
                             cp.file.string(), file.string()));
-  if (fs::equivalent(file, cp.database(), ec))
-    throw Error(fmt::format("{}: campaign.reuse: '{}' is this campaign's own database", cp.file.string(),
-                            file.string()));
 }
 
 // The other case's directory copied to `dir` (through a temporary beside it);

@@ -1168,6 +1168,25 @@ TEST_F(Sweep, RerunUnsteadyRunsOnlyTheCasesWithoutASteadyStateAgain) {
   EXPECT_TRUE(fs::exists(out() / d.text("SELECT dir FROM cases WHERE velocity = 2.0") / "summary.json"));
 }
 
+// Issue 34: listing its own database said "no such campaign database" until
+// its first sweep had made it; before and after, it is named for what it is.
+TEST_F(Sweep, ReuseListingTheCampaignsOwnDatabaseIsNamedAsSuch) {
+  const auto opt = fake_sweep(dir, 1, AtTwo::Unsteady);
+  spit(dir / "own.toml", std::regex_replace(slurp(dir / "c.toml"), std::regex("replicas = 1"),
+                                            "replicas = 1\nreuse = [\"out/../out/campaign.sqlite\"]"));
+  for (int pass = 0; pass < 2; ++pass) {
+    std::string message;
+    try {
+      (void)campaign::find_reusable(campaign::load_campaign(dir / "own.toml"));
+    } catch (const Error& e) {
+      message = e.what();
+    }
+    EXPECT_THAT(message, HasSubstr("campaign.sqlite' is this campaign's own database"))
+        << "pass " << pass;
+    ASSERT_EQ(campaign::run_sweep(dir / "c.toml", opt), 0);  // the database exists for the second pass
+  }
+}
+
 // Also: a sweep killed alone (kill -9 of its pid, not of its group) takes its
 // running cases with it, so they cannot race the next sweep.
 TEST_F(Sweep, ASecondSweepIsRefusedWhileTheFirstRunsAndKillingTheFirstKillsItsCases) {
