@@ -234,8 +234,9 @@ std::string nothing_to_resume(const fs::path& dir) {
   if (fs::exists(dir / "final.ckpt"))
     return "it finished (final.ckpt is there): there is nothing to resume";
   if (fs::exists(dir / "config.toml"))
-    return fmt::format("the run was stopped before its first checkpoint (written every output.checkpoint_every "
-                       "seconds, the first after at most 30 s, or output.checkpoint_steps), so it cannot be "
+    return fmt::format("the run left no checkpoint: it ended before its first one (written every "
+                       "output.checkpoint_every seconds, the first after at most 30 s, or output.checkpoint_steps), "
+                       "or it reached its end and could not write final.ckpt (a full disk?), so it cannot be "
                        "continued: start it again with dragdem run {} -o {} --force",
                        (dir / "config.toml").string(), dir.string());
   return "it is not a run directory (no config.toml, no checkpoint.ckpt)";
@@ -520,6 +521,25 @@ json summarize(Drag& d, StopReason outcome, const std::string& failure, double w
   return summary;
 }
 
+// A write of the run's end (final.ckpt, summary.json): when it fails (a full
+// disk), the message says that the drag itself ended and what brings its
+// results back, a resume from the last checkpoint, or a run again.
+template <class Write>
+void keep_the_end(const Drag& d, Write write) {
+  try {
+    write();
+  } catch (const SimulationError&) {
+    throw;
+  } catch (const Error& e) {
+    const fs::path ckpt = d.dir / "checkpoint.ckpt";
+    throw Error(fmt::format(
+        "{}. The drag reached its end, but its results are not all written: once there is room, {}", e.what(),
+        fs::exists(ckpt) ? fmt::format("continue from its last checkpoint with dragdem run --resume {}", d.dir.string())
+                         : fmt::format("run it again (it left no checkpoint) with dragdem run {} -o {} --force",
+                                       (d.dir / "config.toml").string(), d.dir.string())));
+  }
+}
+
 }  // namespace
 
 nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
@@ -582,11 +602,14 @@ nlohmann::json run_drag(const config::Config& c0, const RunOptions& opt) {
                                "bed is carried along, and the drag is partly the strength of the layer below; a wider "
                                "box (bed.width) holds it (summary.json: bed_drift)",
                                summary["bed_drift"]["overburden_vx_over_v"].get<double>()));
+  const auto write_summary = [&] { io::write_file_atomically(d.dir / "summary.json", summary.dump(2) + "\n"); };
   if (finished(outcome)) {
-    d.save(d.dir / "final.ckpt");
+    keep_the_end(d, [&] { d.save(d.dir / "final.ckpt"); });
     fs::remove(d.dir / "checkpoint.ckpt");
+    keep_the_end(d, write_summary);
+  } else {
+    write_summary();
   }
-  io::write_file_atomically(d.dir / "summary.json", summary.dump(2) + "\n");
   if (outcome == StopReason::Interrupted)
     throw Interrupted(fmt::format("interrupted at step {} of {}; the state is saved in {}. Resume with:\n  dragdem run "
                                   "--resume {}",

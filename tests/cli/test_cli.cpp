@@ -512,7 +512,7 @@ TEST_F(Cli, AFinishedRunIsNotReplacedWithoutForceAndResumeSaysWhatHappened) {
   fs::remove(work / "out" / "final.ckpt");
   fs::remove(work / "out" / "summary.json");
   EXPECT_TRUE(rejected(cli({"run", "--resume", "out"}),
-                       {"stopped before its first checkpoint", "dragdem run out/config.toml -o out --force"}));
+                       {"the run left no checkpoint: it ended before its first one", "dragdem run out/config.toml -o out --force"}));
   const auto f = cli({"run", "c.toml", "--bed", "bed.ckpt", "-o", "out", "-q", "--force"});
   EXPECT_EQ(f.code, 0) << f;
   EXPECT_THAT(slurp(work / "out" / "summary.json"), HasSubstr("\"status\": \"ok\""));

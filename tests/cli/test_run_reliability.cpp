@@ -24,6 +24,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -300,6 +301,33 @@ TEST_F(DiskFull, AFileSizeLimitStopsTheRunAndKeepsTheLastCheckpointAndOutputs) {
   const auto fin = dragdem::io::read_checkpoint(dir / "final.ckpt");
   EXPECT_GT(fin.step, before.step);
   EXPECT_EQ(fin.step, dragdem::io::read_checkpoint(work / "straight" / "final.ckpt").step);
+}
+
+// Issue 34: after a full disk at final.ckpt, --resume said "stopped before its
+// first checkpoint". Both messages now say that the drag ended and what brings
+// its results back.
+TEST_F(DiskFull, AFinalCheckpointThatCannotBeWrittenSaysTheDragEndedAndWhatBringsItBack) {
+  const std::vector<std::string> no_checkpoints = {"--set", "output.checkpoint_steps=0"};
+  std::vector<std::string> args = {"run", "c.toml", "-o", "straight", "-q"};
+  args.insert(args.end(), no_checkpoints.begin(), no_checkpoints.end());
+  ASSERT_EQ(run(args).code, 0);
+  std::uintmax_t others = 0;
+  for (const auto& e : fs::directory_iterator(work / "straight"))
+    if (e.path().filename() != "final.ckpt") others = std::max(others, fs::file_size(e.path()));
+  const std::uintmax_t final_size = fs::file_size(work / "straight" / "final.ckpt");
+  ASSERT_LT(others + 1000, final_size) << "the test needs final.ckpt to be the largest file";
+  args[3] = "out";
+  const Result r = run(args, (others + final_size) / 2);
+  EXPECT_EQ(r.code, 1) << r;
+  EXPECT_THAT(r.output, HasSubstr("'out/final.ckpt'")) << r;
+  EXPECT_THAT(r.output, HasSubstr("The drag reached its end, but its results are not all written")) << r;
+  EXPECT_THAT(r.output, HasSubstr("run it again (it left no checkpoint) with dragdem run out/config.toml -o out "
+                                  "--force")) << r;
+  const Result resume = run({"run", "--resume", "out", "-q"});
+  EXPECT_EQ(resume.code, 1) << resume;
+  EXPECT_THAT(resume.output, HasSubstr("or it reached its end and could not write final.ckpt (a full disk?)"));
+  EXPECT_EQ(run({"run", "c.toml", "-o", "out", "-q", "--force", "--set", "output.checkpoint_steps=0"}).code, 0);
+  EXPECT_EQ(slurp(work / "out" / "series.csv"), slurp(work / "straight" / "series.csv"));
 }
 
 TEST_F(DiskFull, AnErrorMessageThatCannotBeWrittenEitherStillEndsInExitCodeOne) {
