@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "body/geometry.hpp"
 #include "core/error.hpp"
 #include "core/random.hpp"
 #include "config/time_step.hpp"
@@ -55,8 +56,22 @@ body::ShapeSpec shape_of(const config::Config& c) {
 }
 
 body::ExactOutline exact_outline_of(const config::Config& c) {
+  const auto s = shape_of(c);
+  // The engine lets a grain overlap the body by up to time.max_overlap of its
+  // radius; a body thinner than that on each side lets a grain reach its
+  // middle, where the nearest surface flips and the grain is pushed through (a
+  // 1e-6 d wide exact S5 was accepted and failed mid-pour, blaming dt).
+  const double half =
+      body::geom::is_polygon(s.kind) ? body::geom::inradius(s) : 0.5 * std::min(s.length_x, s.length_y);
+  const double overlap = c.time.max_overlap * 0.5 * c.bed.diameter_max;
+  if (!(half >= overlap))
+    throw Error(fmt::format("{}: intruder.length_x / intruder.length_y: the exact {} ({:.4g} x {:.4g}) is {:.3g} d "
+                            "thick at its narrowest, under twice the {:.3g} d a grain may overlap it (time.max_overlap "
+                            "= {} of the largest grain radius, bed.diameter_max / 2): a grain would reach its middle "
+                            "and be pushed through; make it at least {:.3g} d thick",
+                            c.source, s.id, s.length_x, s.length_y, 2 * half, overlap, c.time.max_overlap, 2 * overlap));
   try {
-    return body::ExactOutline::of(shape_of(c), c.intruder.corner_radius, "intruder.corner_radius");
+    return body::ExactOutline::of(s, c.intruder.corner_radius, "intruder.corner_radius");
   } catch (const Error& e) {
     throw Error(fmt::format("{}: {}", c.source, e.what()));
   }

@@ -13,6 +13,8 @@ void check_drag_config(const config::Config& c) {
     throw Error(fmt::format("{}: intruder.velocity = {}: a drag run needs a velocity > 0", c.source,
                             c.intruder.velocity));
   check_run_length(c, config::choose_time_step(c, c.intruder.velocity + c.time.impact_margin));
+  // An exact outline the contact cannot resolve (too thin, corners too round) is refused before any pour.
+  if (c.intruder.surface == body::SurfaceKind::Exact) (void)exact_outline_of(c);
 }
 
 void check_bed_matches(const scene::Intruder& intruder, const config::Config& c, const std::string& origin) {

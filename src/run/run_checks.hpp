@@ -11,8 +11,9 @@
 
 namespace dragdem::run {
 
-// A velocity > 0 and a run length check_run_length accepts; before any bed is
-// poured or anything is written. Error names the file and the key.
+// A velocity > 0, a run length check_run_length accepts and, for an exact
+// surface, an outline the contact can resolve; before any bed is poured or
+// anything is written. Error names the file and the key.
 void check_drag_config(const config::Config& c);
 
 // The bed `origin` (its checked intruder) against the configuration: the

@@ -243,6 +243,15 @@ def test_run_checks_are_the_same_from_python(tiny_toml, cli, tmp_path):
     with pytest.raises(dragdem.Error) as e:
         dragdem.Engine.from_config(short)
     assert str(e.value) == expected
+    # An exact body thinner than a grain may overlap it (issue 34: a 1e-6 wide S5 failed mid-pour, blaming dt).
+    thin = ["intruder.shape=\"S5\"", "intruder.surface=\"exact\"", "intruder.length_y=1e-6"]
+    expected = _cli_error(cli, "run", tiny_toml, *[a for t in thin for a in ("--set", t)], "-o", tmp_path / "cli", "-q")
+    assert "thick at its narrowest" in expected
+    for call in [lambda: dragdem.Engine.from_config(cfg.with_overrides(*thin)),
+                 lambda: dragdem.run(cfg.with_overrides(*thin), output=tmp_path / "py")]:
+        with pytest.raises(dragdem.Error) as e:
+            call()
+        assert str(e.value) == expected
     assert not (tmp_path / "py").exists() and not (tmp_path / "cli").exists()
 
 
