@@ -1,7 +1,8 @@
 # dragdem: the two set-up commands of the README, and a few conveniences.
 #   make demo   install missing Debian packages, build (Release), run examples/demo.toml
 #   make test   install missing Debian packages, build, run the whole test suite
-#   make test-asan  the test suite under AddressSanitizer + UndefinedBehaviorSanitizer
+#   make test-asan  the test suite under AddressSanitizer + UndefinedBehaviorSanitizer (the Python
+#               module's tests too, Python loading the ASan runtime: python/CMakeLists.txt)
 #   make check  what CI runs (.ci/run): make test, then make test-asan
 #   make bench  build and run the benchmark of the reference system
 #   make python install missing Debian packages, build the Python module dragdem
@@ -35,7 +36,8 @@ demo: build
 test: build
 	ctest --preset release -j $(JOBS)
 
-# The suite under AddressSanitizer + UndefinedBehaviorSanitizer (build/asan).
+# The suite under AddressSanitizer + UndefinedBehaviorSanitizer (build/asan),
+# the Python module built with them and its pytest suite run by Python.Module.
 test-asan: deps
 	cmake --preset asan >/dev/null
 	cmake --build --preset asan -j $(JOBS)
