@@ -28,28 +28,30 @@ std::string physics_of(const std::string& case_toml) {
   return out;
 }
 
-namespace {
-
-// The case's configuration as this dragdem resolves it: a key added since
-// that case ran comes in with its default, as it would for the case here.
-// "" when it no longer parses (a key since removed): not this case.
-std::string resolved(const fs::path& case_toml) {
+std::string resolved_physics(const fs::path& case_toml) {
   try {
-    return config::to_toml(config::load_config(case_toml));
+    return physics_of(config::to_toml(config::load_config(case_toml)));
   } catch (const std::exception&) {
     return {};
   }
 }
 
+namespace {
+
 void check_source(const Campaign& cp, const fs::path& file) {
   std::error_code ec;
+  // Its own database first: before the first sweep it does not exist yet, and
+  // "no such campaign database" would send the user looking for the wrong file.
+  const bool own = fs::weakly_canonical(file, ec) == fs::weakly_canonical(cp.database(), ec) ||
+                   fs::equivalent(file, cp.database(), ec);
+  if (own)
+    throw Error(fmt::format("{}: campaign.reuse: '{}' is this campaign's own database (campaign.output/campaign.sqlite); "
+                            "list other campaigns' databases there",
+                            cp.file.string(), file.string()));
   if (!fs::is_regular_file(file))
     throw Error(fmt::format("{}: campaign.reuse: '{}': no such campaign database (expected the campaign.sqlite of "
                             "a campaign whose finished cases this one may take)",
                             cp.file.string(), file.string()));
-  if (fs::equivalent(file, cp.database(), ec))
-    throw Error(fmt::format("{}: campaign.reuse: '{}' is this campaign's own database", cp.file.string(),
-                            file.string()));
 }
 
 // The other case's directory copied to `dir` (through a temporary beside it);
@@ -88,7 +90,7 @@ std::vector<std::optional<Reusable>> find_reusable(const Campaign& cp) {
     while (st.step()) {
       const fs::path dir = file.parent_path() / st.text(0);
       if (!fs::is_regular_file(dir / "case.toml") || !fs::is_regular_file(dir / "summary.json")) continue;
-      const auto it = wanted.find(physics_of(resolved(dir / "case.toml")));
+      const auto it = wanted.find(resolved_physics(dir / "case.toml"));
       if (it == wanted.end()) continue;
       const Reusable r{file, dir, st.text(1), st.is_null(2) ? 0 : st.real(2), st.is_null(3) ? 0 : st.real(3)};
       for (std::size_t i : it->second)

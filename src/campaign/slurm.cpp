@@ -10,9 +10,11 @@
 #include <optional>
 #include <sstream>
 
+#include "campaign/adopt.hpp"
 #include "campaign/reuse.hpp"
 #include "campaign/slurm_task.hpp"
 #include "core/error.hpp"
+#include "core/printable.hpp"
 #include "fmt/format.h"
 #include "io/atomic_file.hpp"
 
@@ -78,6 +80,7 @@ struct Opened {
   std::unique_ptr<Database> db;
   std::map<std::string, Row> rows;
   CollectCounts merged;
+  std::size_t adopted = 0;
 };
 
 // `db`: the database to open, cp.database() but for a dry run's scratch copy.
@@ -89,6 +92,11 @@ Opened open_and_collect(const Campaign& cp, const fs::path& db) {
   o.db = std::make_unique<Database>(db, true);
   insert_cases(*o.db, cp, existing);
   o.merged = collect_results(cp, *o.db);
+  // A finished case directory the database forgot is done, not pending (issue 34, defect 21).
+  o.adopted = adopt_finished_dirs(*o.db, cp).size();
+  if (o.adopted)
+    fmt::print("[sweep] {}: {} finished case{} that the database did not record recorded from {} director{}\n", cp.name,
+               o.adopted, o.adopted == 1 ? "" : "s", o.adopted == 1 ? "its" : "their", o.adopted == 1 ? "y" : "ies");
   o.rows = read_rows(*o.db);
   return o;
 }
@@ -184,7 +192,7 @@ void print_status(const Campaign& cp, const std::map<std::string, Row>& rows,
     if (r) line += fmt::format(" started {} wall {:.0f} s, {} attempt{}", time_text(r->started), r->wall, r->attempts,
                                r->attempts == 1 ? "" : "s");
     if (state == ClusterState::Failed && r) line += " | " + r->error.substr(0, r->error.find('\n'));
-    fmt::print("{}\n", line);
+    fmt::print("{}\n", printable(line));  // a result file's error, shown escaped
   }
   fmt::print("[sweep] {}: {} cases: {} done, {} running, {} queued, {} pending, {} failed{}\n", cp.name, cp.cases.size(),
              n[ClusterState::Done], n[ClusterState::Running], n[ClusterState::Queued], n[ClusterState::Pending],
@@ -218,7 +226,7 @@ CollectCounts collect_results(const Campaign& cp, Database& db) {
       const auto s = read_summary(cp.output / c.dir, &why);
       if (!s) {  // its directory was removed or damaged since: leave the case to be run again
         fmt::print(stderr, "[sweep] {}: warning: {} says done but {}; the case is not recorded\n", cp.name,
-                   result_file(cp, c).string(), why);
+                   result_file(cp, c).string(), printable(why));
         continue;
       }
       record_done(db, cp, c, row.id, s->first, s->second, r->started, r->finished, r->wall, "done",

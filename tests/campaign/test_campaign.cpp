@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -30,8 +31,11 @@
 #include <vector>
 
 #include "campaign/campaign.hpp"
+#include "campaign/case_lock.hpp"
 #include "campaign/reuse.hpp"
+#include "campaign/slurm_task.hpp"
 #include "campaign/sweep.hpp"
+#include "io/file_lock.hpp"
 #include "core/error.hpp"
 #include "nlohmann/json.hpp"
 #include "../support/command.hpp"
@@ -1050,6 +1054,95 @@ TEST_F(Sweep, FailedCasesAreRecordedWithTheirLogAndRetried) {
   EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'running'"), 0);
 }
 
+// Issue 34, defect 5: a case that another process runs now (a Slurm task,
+// or a sweep on another machine: the case's lock locks/<dir>.lock, or its run's
+// run.lock in <dir>.partial, is held) is neither started nor cleared by a
+// local sweep, which says so and exits 3 (kRunningElsewhere); once it is free
+// the next sweep runs it. A Slurm task leaves such a case alone too.
+TEST_F(Sweep, ACaseRunningElsewhereIsLeftAloneAndRunOnceItIsFree) {
+  auto opt = fake_sweep(dir, 1, AtTwo::Fail);
+  ASSERT_EQ(campaign::run_sweep(dir / "c.toml", opt), 2);  // v = 2 failed: the next sweep retries it
+  const auto cp = campaign::load_campaign(dir / "c.toml");
+  const auto& two = cp.cases[0].velocity == 2.0 ? cp.cases[0] : cp.cases[1];
+  const fs::path partial = campaign::partial_dir_of(cp, two);
+  fs::create_directories(partial);
+  spit(partial / "marker", "the other process's files\n");
+  opt.program = fake_program(dir, AtTwo::Unsteady);  // v = 2 would succeed now
+  const auto attempts = [&] {
+    return Db(db()).count("SELECT attempts FROM cases WHERE velocity = 2.0");
+  };
+  const auto sweep_leaves_it_alone = [&](const fs::path& lock_file) {
+    std::optional<io::FileLock> held;
+    held.emplace(lock_file, io::FileLock::Mode::Try, [] { return std::string("the test holds it"); });
+    ::testing::internal::CaptureStderr();
+    const int code = campaign::run_sweep(dir / "c.toml", opt);
+    const std::string err = ::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(code, campaign::kRunningElsewhere) << err;
+    EXPECT_THAT(err, HasSubstr("1 case running elsewhere")) << err;
+    EXPECT_EQ(attempts(), 1) << "started again while another process runs it";
+    EXPECT_EQ(slurp(partial / "marker"), "the other process's files\n") << lock_file;
+    EXPECT_TRUE(fs::exists(out() / (two.dir + ".failed"))) << "a directory of the case was cleared";
+    EXPECT_EQ(Db(db()).text("SELECT status FROM cases WHERE velocity = 2.0"), "pending");
+    // A Slurm task given the case leaves it alone too, its result file unwritten.
+    EXPECT_EQ(campaign::run_slurm_task(cp, two.dir, 1, opt.program), campaign::kTaskInterrupted);
+    EXPECT_FALSE(fs::exists(campaign::result_file(cp, two)));
+    EXPECT_EQ(slurp(partial / "marker"), "the other process's files\n");
+  };
+  sweep_leaves_it_alone(partial / "run.lock");                // a run there (an older task's)
+  sweep_leaves_it_alone(campaign::case_lock_file(cp, two));  // the case claimed by a task
+  ASSERT_EQ(campaign::run_sweep(dir / "c.toml", opt), 0);    // free now: it runs
+  EXPECT_EQ(attempts(), 2);
+  EXPECT_EQ(Db(db()).count("SELECT count(*) FROM cases WHERE status = 'done'"), 2);
+  EXPECT_FALSE(fs::exists(partial));
+}
+
+// Issue 34, defect 21: the database deleted or emptied after its cases
+// finished. Their directories are the record: --status shows them done and a
+// sweep records them (event 'adopted') instead of running them over their
+// results; a finished directory that is not its case's is refused, named,
+// and left as it is.
+TEST_F(Sweep, FinishedCaseDirectoriesOutliveTheirDatabase) {
+  const auto opt = fake_sweep(dir, 1, AtTwo::Unsteady);
+  ASSERT_EQ(campaign::run_sweep(dir / "c.toml", opt), 0);
+  const auto cp = campaign::load_campaign(dir / "c.toml");
+  std::map<std::string, std::string> summaries;
+  for (const auto& c : cp.cases) summaries[c.dir] = slurp(out() / c.dir / "summary.json");
+  const auto lose_database = [&](bool emptied) {
+    for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(db().string() + suffix);
+    if (emptied) spit(db(), "");
+  };
+  for (const bool emptied : {false, true}) {
+    lose_database(emptied);
+    const auto status = sweep(dir / "c.toml", "--status");
+    EXPECT_EQ(status.code, 0) << status;
+    EXPECT_THAT(status.output, HasSubstr("2 cases: 2 done, 0 running, 0 queued, 0 pending")) << status;
+    lose_database(emptied);
+    EXPECT_EQ(campaign::run_sweep(dir / "c.toml", opt), 0);
+    Db d(db());
+    EXPECT_EQ(d.count("SELECT count(*) FROM cases WHERE status = 'done' AND attempts = 0"), 2) << "a case ran again";
+    EXPECT_EQ(d.count("SELECT count(*) FROM events WHERE event = 'adopted'"), 2);
+    EXPECT_EQ(d.count("SELECT count(*) FROM results WHERE replicas_done = 1"), 2);
+    for (const auto& c : cp.cases) EXPECT_EQ(slurp(out() / c.dir / "summary.json"), summaries[c.dir]) << c.dir;
+  }
+  // A finished directory whose case.toml is another case's (or missing) is never run over.
+  const fs::path one = out() / cp.cases[0].dir;
+  spit(one / "case.toml", std::regex_replace(slurp(one / "case.toml"), std::regex("\nseed = 1\n"), "\nseed = 7\n"));
+  for (const bool missing : {false, true}) {
+    if (missing) fs::remove(one / "case.toml");
+    lose_database(false);
+    std::string message;
+    try {
+      campaign::run_sweep(dir / "c.toml", opt);
+    } catch (const Error& e) {
+      message = e.what();
+    }
+    EXPECT_THAT(message, HasSubstr(one.string() + " holds a finished run (summary.json)"));
+    EXPECT_THAT(message, HasSubstr(missing ? "it has no case.toml" : "run.seed = 7 there, 1 in the campaign"));
+    EXPECT_THAT(message, HasSubstr("Move the directory elsewhere"));
+    EXPECT_EQ(slurp(one / "summary.json"), summaries[cp.cases[0].dir]);
+  }
+}
+
 // After a change to the steady-state rule: --rerun-unsteady runs again the
 // done cases without a steady state, and only those, keeping the old summary
 // in the events table.
@@ -1073,6 +1166,25 @@ TEST_F(Sweep, RerunUnsteadyRunsOnlyTheCasesWithoutASteadyStateAgain) {
   EXPECT_THAT(rerun[0].at("detail"), HasSubstr("\"reached\": false"));
   EXPECT_EQ(d.count("SELECT replicas_done FROM results WHERE velocity = 2.0"), 1);
   EXPECT_TRUE(fs::exists(out() / d.text("SELECT dir FROM cases WHERE velocity = 2.0") / "summary.json"));
+}
+
+// Issue 34: listing its own database said "no such campaign database" until
+// its first sweep had made it; before and after, it is named for what it is.
+TEST_F(Sweep, ReuseListingTheCampaignsOwnDatabaseIsNamedAsSuch) {
+  const auto opt = fake_sweep(dir, 1, AtTwo::Unsteady);
+  spit(dir / "own.toml", std::regex_replace(slurp(dir / "c.toml"), std::regex("replicas = 1"),
+                                            "replicas = 1\nreuse = [\"out/../out/campaign.sqlite\"]"));
+  for (int pass = 0; pass < 2; ++pass) {
+    std::string message;
+    try {
+      (void)campaign::find_reusable(campaign::load_campaign(dir / "own.toml"));
+    } catch (const Error& e) {
+      message = e.what();
+    }
+    EXPECT_THAT(message, HasSubstr("campaign.sqlite' is this campaign's own database"))
+        << "pass " << pass;
+    ASSERT_EQ(campaign::run_sweep(dir / "c.toml", opt), 0);  // the database exists for the second pass
+  }
 }
 
 // Also: a sweep killed alone (kill -9 of its pid, not of its group) takes its

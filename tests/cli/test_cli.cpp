@@ -211,6 +211,15 @@ std::vector<ConfigCase> config_cases() {
       {"intruder outside the box", tiny({{"intruder.x", "20"}}), {"intruder.x = 20", "bed.width = 12"}},
       {"sampling faster than dt", tiny({{"time.dt", "0.01"}, {"output.sample_interval", "0.001"}}),
        {"output.sample_interval = 0.001", "time.dt = 0.01"}},
+      // Issue 34: accepted, it failed mid-pour with a message about dt.
+      {"a needle of an exact ellipse",
+       tiny({{"intruder.shape", "\"S5\""}, {"intruder.surface", "\"exact\""}, {"intruder.length_x", "1e-6"}}),
+       {"c.toml", "intruder.length_x / intruder.length_y", "the exact S5 (1e-06 x 2) is 1e-06 d thick",
+        "make it at least 0.11 d thick"}},
+      {"a sliver of an exact rectangle",
+       tiny({{"intruder.shape", "\"S2\""}, {"intruder.surface", "\"exact\""}, {"intruder.length_y", "0.05"},
+             {"intruder.corner_radius", "0.01"}}),
+       {"the exact S2", "thick at its narrowest"}},
       {"section that is a value", "run = 5\n", {"c.toml", "'run' must be a table"}},
       {"key outside any section", "velocity = 2\n" + tiny(), {"c.toml", "'velocity'"}},
       {"invalid TOML: a doubled =", "[run]\nname = \"tiny\"\n\n[intruder]\nvelocity = = 2\n",
@@ -441,8 +450,9 @@ TEST_F(Cli, AnUnsettledBedIsRefusedUnlessAllowedAndRecordedWhenUsed) {
   EXPECT_EQ(r.code, 2) << r;
   EXPECT_THAT(r.output, HasSubstr("did not settle"));
   EXPECT_FALSE(fs::exists(work / "out"));
-  for (const auto& e : fs::directory_iterator(work / "beds"))
-    EXPECT_NE(e.path().string().find(".unsettled.ckpt"), std::string::npos) << e.path();
+  for (const auto& e : fs::directory_iterator(work / "beds"))  // the lock the pour held is no bed
+    if (e.path().extension() != ".lock")
+      EXPECT_NE(e.path().string().find(".unsettled.ckpt"), std::string::npos) << e.path();
   // Given explicitly, it runs with a warning, and the summary says so.
   const auto u = cli({"run", "c.toml", "--bed", "bed.unsettled.ckpt", "-o", "u"});
   ASSERT_EQ(u.code, 0) << u;
@@ -511,7 +521,7 @@ TEST_F(Cli, AFinishedRunIsNotReplacedWithoutForceAndResumeSaysWhatHappened) {
   fs::remove(work / "out" / "final.ckpt");
   fs::remove(work / "out" / "summary.json");
   EXPECT_TRUE(rejected(cli({"run", "--resume", "out"}),
-                       {"stopped before its first checkpoint", "dragdem run out/config.toml -o out --force"}));
+                       {"the run left no checkpoint: it ended before its first one", "dragdem run out/config.toml -o out --force"}));
   const auto f = cli({"run", "c.toml", "--bed", "bed.ckpt", "-o", "out", "-q", "--force"});
   EXPECT_EQ(f.code, 0) << f;
   EXPECT_THAT(slurp(work / "out" / "summary.json"), HasSubstr("\"status\": \"ok\""));
