@@ -71,6 +71,21 @@ add_executable(dragdem_cli apps/dragdem/main.cpp)
 set_target_properties(dragdem_cli PROPERTIES OUTPUT_NAME dragdem)
 target_link_libraries(dragdem_cli PRIVATE dragdem_run dragdem_campaign dragdem_report dragdem_render dragdem_options CLI11::CLI11)
 
+# What a Python process needs to import this build's module (python/ and the
+# tools' tests): under the sanitizers (the asan preset) Python, which is not
+# built with them, must load the ASan runtime first (LD_PRELOAD), and libstdc++
+# with it: loaded later, its __cxa_throw escapes ASan's interceptor, and the
+# first C++ exception aborts ("CHECK failed: real___cxa_throw"). The
+# interpreter keeps its own allocations until exit: no leak check there.
+set(DRAGDEM_PY_SANITIZER_ENV "")
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*address")
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE DRAGDEM_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
+                  OUTPUT_VARIABLE DRAGDEM_LIBSTDCXX OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(DRAGDEM_PY_SANITIZER_ENV "LD_PRELOAD=${DRAGDEM_LIBASAN} ${DRAGDEM_LIBSTDCXX}" "ASAN_OPTIONS=detect_leaks=0")
+endif()
+
 if(DRAGDEM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -23,17 +23,6 @@ if(DRAGDEM_BUILD_TESTS)
            COMMAND ${Python3_EXECUTABLE} -m pytest ${PROJECT_SOURCE_DIR}/tests/python -q -p no:cacheprovider
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set(DRAGDEM_PY_TEST_ENV "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}" "DRAGDEM_CLI=$<TARGET_FILE:dragdem_cli>")
-  if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*address")
-    # Under the sanitizers (the asan preset), Python, which is not built with
-    # them, must load the ASan runtime first (LD_PRELOAD), and libstdc++ with
-    # it: loaded later, its __cxa_throw escapes ASan's interceptor, and the
-    # first C++ exception aborts ("CHECK failed: real___cxa_throw"). The
-    # interpreter keeps its own allocations until exit: no leak check here.
-    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
-                    OUTPUT_VARIABLE DRAGDEM_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
-    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
-                    OUTPUT_VARIABLE DRAGDEM_LIBSTDCXX OUTPUT_STRIP_TRAILING_WHITESPACE)
-    list(APPEND DRAGDEM_PY_TEST_ENV "LD_PRELOAD=${DRAGDEM_LIBASAN} ${DRAGDEM_LIBSTDCXX}" "ASAN_OPTIONS=detect_leaks=0")
-  endif()
+  list(APPEND DRAGDEM_PY_TEST_ENV ${DRAGDEM_PY_SANITIZER_ENV})  # the top CMakeLists.txt says why
   set_tests_properties(Python.Module PROPERTIES TIMEOUT 300 ENVIRONMENT "${DRAGDEM_PY_TEST_ENV}")
 endif()

@@ -10,7 +10,7 @@ add_test(NAME Tools.ContactDecay COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_S
 add_test(NAME Tools.FieldsMap COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_fields_map.py)
 # bed-drift reads checkpoints with the dragdem module: the build's, as Python.Module uses it.
 add_test(NAME Tools.BedDrift COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_bed_drift.py)
-set_tests_properties(Tools.BedDrift PROPERTIES ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+set_tests_properties(Tools.BedDrift PROPERTIES ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;${DRAGDEM_PY_SANITIZER_ENV}")
 # `dragdem sweep --slurm` against a real Slurm (munged, slurmctld and slurmd
 # started by the script, one node on localhost): exit 77 where it cannot
 # run (not root, no Slurm and no apt), which CTest counts as skipped. It runs
