@@ -27,7 +27,7 @@ namespace {
 
 const std::vector<std::string> kSections = {"campaign", "base", "grid", "analysis"};
 const std::vector<std::string> kCampaignKeys = {"name", "output", "jobs", "threads_per_case", "replicas",
-                                                "retry_failed", "reuse", "order"};
+                                                "replicas_vary", "retry_failed", "reuse", "order"};
 const std::vector<std::string> kGridKeys = {"name", "series", "shapes", "mu", "velocities", "depths", "base"};
 const std::vector<std::string> kAnalysisKeys = {"regime1", "regime2", "regime3", "nsat"};
 const std::vector<std::string> kShapes = {"S1", "S2", "S3", "S4", "S5", "S6", "S7"};
@@ -323,6 +323,13 @@ void read_campaign_section(const toml::table& root, const std::string& src, Camp
       cp.jobs = static_cast<int>(read_int(*v, w("jobs"), 0, 1024, " (0: the number of cores)"));
     if (auto* v = t.get("threads_per_case")) cp.threads_per_case = static_cast<int>(read_int(*v, w("threads_per_case"), 1, 1024));
     if (auto* v = t.get("replicas")) cp.replicas = static_cast<int>(read_int(*v, w("replicas"), 1, 1000));
+    if (auto* v = t.get("replicas_vary")) {
+      const auto o = v->is_string() ? *v->value<std::string>() : std::string();
+      if (o == "seed") cp.replicas_vary = ReplicaVary::Seed;
+      else if (o == "position") cp.replicas_vary = ReplicaVary::Position;
+      else bad(w("replicas_vary"), *v, "\"seed\" (replica r pours its own bed with run.seed + r) or \"position\" (with "
+               "bed.placement = \"inserted\": replica r is carved into the same shared bed r bed.width / replicas further along x)");
+    }
     if (auto* v = t.get("retry_failed")) {
       if (!v->is_boolean()) bad(w("retry_failed"), *v, "true or false");
       cp.retry_failed = *v->value<bool>();
@@ -453,13 +460,24 @@ std::vector<toml::table> read_grids(const toml::table& root, const std::string& 
 // The case's own keys over its grid's base. c.spec, the sorted "key = value"
 // lines a resume compares, comes from this table: before the run name and the
 // resolved paths, which depend on where the campaign file lies.
-toml::table case_table(const Case& c, const toml::table& gbase, std::uint64_t base_seed) {
+// Replica 0 keeps its grid's keys as they are, so that it is the same case
+// (and can be taken through campaign.reuse) whichever way replicas vary.
+toml::table case_table(const Case& c, const toml::table& gbase, const config::Config& gcfg, std::uint64_t base_seed,
+                       const Campaign& cp) {
   toml::table t = gbase;
   section(t, "intruder").insert_or_assign("shape", c.shape);
   section(t, "material").insert_or_assign("mu", c.mu);
   section(t, "intruder").insert_or_assign("velocity", c.velocity);
   section(t, "intruder").insert_or_assign("depth", c.depth);
-  section(t, "run").insert_or_assign("seed", static_cast<std::int64_t>(base_seed + static_cast<std::uint64_t>(c.replica)));
+  const auto r = static_cast<std::uint64_t>(c.replica);
+  if (cp.replicas_vary == ReplicaVary::Seed) {
+    section(t, "run").insert_or_assign("seed", static_cast<std::int64_t>(base_seed + r));
+  } else {
+    section(t, "run").insert_or_assign("seed", static_cast<std::int64_t>(base_seed));
+    const double w = gcfg.bed.width;
+    const double x0 = gcfg.intruder.x.value_or(scene::default_start_x(w));
+    if (r > 0) section(t, "intruder").insert_or_assign("x", std::fmod(x0 + static_cast<double>(r) * w / cp.replicas, w));
+  }
   return t;
 }
 
@@ -534,7 +552,12 @@ void expand_cases(Campaign& cp, const toml::table& base, const std::vector<toml:
     merge(gbase, grid_bases[gi]);
     const std::string gsrc = grid_bases[gi].empty() ? fmt::format("{} [base]", src)
                                                     : fmt::format("{} [base] with grid \"{}\".base", src, g.name);
-    (void)config::parse_config(toml_text(gbase), gsrc);
+    const auto gcfg = config::parse_config(toml_text(gbase), gsrc);
+    if (cp.replicas_vary == ReplicaVary::Position && gcfg.bed.placement != config::Placement::Inserted)
+      throw Error(fmt::format("{}: campaign.replicas_vary = \"position\" needs bed.placement = \"inserted\" (replicas "
+                              "placed along one shared bed); a poured bed is poured anew for each replica anyway: "
+                              "use replicas_vary = \"seed\"",
+                              gsrc));
     for (const auto& shape : g.shapes)
       for (double mu : g.mu)
         for (double depth : g.depths)
@@ -551,7 +574,7 @@ void expand_cases(Campaign& cp, const toml::table& base, const std::vector<toml:
               c.dir = (fs::path("cases") / g.series /
                        fmt::format("{}_mu{}_v{}_h{}_r{}", shape, num(mu), num(v), num(depth), r))
                           .string();
-              const toml::table t = case_table(c, gbase, base_seed);
+              const toml::table t = case_table(c, gbase, gcfg, base_seed, cp);
               c.spec = spec_of(t);
               const std::string csrc = fmt::format("{} (case {})", gsrc, case_label(c));
               configure_case(c, t, cp, csrc);

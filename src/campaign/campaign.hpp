@@ -1,7 +1,7 @@
 #pragma once
 // A campaign file (TOML) parsed, validated and expanded into its cases.
 //
-//   [campaign]  name, output, jobs, threads_per_case, replicas, retry_failed,
+//   [campaign]  name, output, jobs, threads_per_case, replicas, replicas_vary, retry_failed,
 //               reuse (other campaigns' databases whose identical finished cases count)
 //   [base]      a run configuration applied to every case ([base.bed], or
 //               dotted keys bed.width = 24 under [base]: the same thing in TOML)
@@ -66,6 +66,12 @@ struct Case {
 // importance).
 enum class CaseOrder { Cost, Grids };
 
+// What makes a case's replicas independent: a new seed (a bed poured anew
+// for each), or, for inserted beds, a new place along the one shared bed
+// (replica r starts r W / replicas further along x): a carving instead of a
+// pour, for the scatter between beds at the cost of a few minutes each.
+enum class ReplicaVary { Seed, Position };
+
 struct Campaign {
   std::filesystem::path file;    // the campaign file as given
   std::filesystem::path dir;     // its directory (absolute): relative paths are relative to it
@@ -77,6 +83,7 @@ struct Campaign {
   int jobs = 0;                  // 0: the number of cores / threads_per_case
   int threads_per_case = 1;
   int replicas = 1;
+  ReplicaVary replicas_vary = ReplicaVary::Seed;
   bool retry_failed = true;      // on a new start, failed cases are run again
   CaseOrder order = CaseOrder::Cost;
   std::vector<std::filesystem::path> reuse;  // absolute: databases whose identical finished cases are taken

@@ -145,7 +145,7 @@ void place_intruder(Scene& sc, const BedParams& bed, const Placement& place) {
   in.surface = place.surface;
   in.corner_radius = place.corner_radius;
   in.surface_diameter = place.surface_diameter;
-  in.centre = {place.x.value_or(0.25 * bed.width), place.y.value_or(sc.expected_surface - place.depth)};
+  in.centre = {place.x.value_or(default_start_x(bed.width)), place.y.value_or(sc.expected_surface - place.depth)};
   check_placement(sc, bed, place, env);
   if (exact) add_intruder_disk(sc, bed, {0.0, 0.0}, kAnchorRadius);
   for (const auto& c : disks.centres) add_intruder_disk(sc, bed, c, 0.5 * disks.diameter);

@@ -72,7 +72,11 @@ Scene pour(const BedParams& bed, const Placement& place);
 // The same pour with no intruder: the shared bed that intruders are inserted into.
 Scene pour_without_intruder(const BedParams& bed);
 
-// Adds the intruder's disks at its place (x, else W/4; y, else
+// Where an intruder starts when intruder.x is not given: a quarter of the way
+// along the box, so that it has three quarters of fresh bed ahead of it.
+inline double default_start_x(double width) { return 0.25 * width; }
+
+// Adds the intruder's disks at its place (x, else default_start_x; y, else
 // sc.expected_surface - depth), after refusing a place that touches the wall,
 // lies above sc.expected_surface or does not fit the box (Error naming the key).
 void place_intruder(Scene& sc, const BedParams& bed, const Placement& place);

@@ -219,7 +219,7 @@ TEST(CampaignParse, SmokeExpandsIntoItsCases) {
 TEST(CampaignParse, EveryPresetIsValid) {
   for (const char* f : {"smoke.toml", "quick.toml", "paper.toml", "study.toml", "replicas.toml", "finite-size.toml",
                         "surface.toml", "study-wide.toml", "paper-box.toml", "settle-check.toml",
-                        "settle-check-deep.toml"}) {
+                        "settle-check-deep.toml", "paper-scale-replicas.toml"}) {
     SCOPED_TRACE(f);
     campaign::Campaign cp;
     ASSERT_NO_THROW(cp = campaign::load_campaign(kExamples / f));
@@ -396,6 +396,57 @@ travel = 3
   EXPECT_EQ(beds_by_velocity.begin()->second, beds_by_velocity.rbegin()->second);
 }
 
+// Replicas by position: one shared bed, each replica carved a quarter of the
+// box further along (a carving instead of a pour per replica).
+TEST(CampaignParse, PositionReplicasShareTheSeedAndTheBedAndStartAlongTheBox) {
+  const std::string text = R"(
+[campaign]
+name = "rep"
+output = "somewhere"
+replicas = 4
+replicas_vary = "position"
+[base]
+run.seed = 7
+bed.width = 20
+bed.grains = 250
+bed.placement = "inserted"
+intruder.length_x = 4
+intruder.length_y = 4
+[[grid]]
+name = "v"
+shapes = ["S3"]
+mu = [0.1]
+velocities = [1, 2]
+depths = [4]
+)";
+  const auto cp = campaign::parse_campaign(text, "/tmp/x/rep.toml");
+  ASSERT_EQ(cp.cases.size(), 8u);
+  std::map<int, std::set<std::string>> keys_by_replica;
+  std::set<std::string> shared;
+  for (const auto& c : cp.cases) {
+    EXPECT_EQ(c.config.run.seed, 7u);
+    if (c.replica == 0) EXPECT_FALSE(c.config.intruder.x.has_value());
+    else EXPECT_DOUBLE_EQ(*c.config.intruder.x, std::fmod(5.0 + 5.0 * c.replica, 20.0));
+    keys_by_replica[c.replica].insert(c.bed_key);
+    shared.insert(c.base_bed_file);
+  }
+  EXPECT_EQ(shared.size(), 1u) << "every replica is carved from the one shared bed";
+  std::set<std::string> all;
+  for (const auto& [r, keys] : keys_by_replica) {
+    EXPECT_EQ(keys.size(), 1u) << "the velocities of one replica share its carving";
+    all.insert(*keys.begin());
+  }
+  EXPECT_EQ(all.size(), 4u) << "each replica has its own carving";
+  // Replica 0 is the case a seed-replica campaign has: reuse can take it.
+  const auto by_seed = campaign::parse_campaign(
+      std::regex_replace(text, std::regex("replicas_vary = \"position\""), "replicas_vary = \"seed\""),
+      "/tmp/x/rep.toml");
+  EXPECT_EQ(by_seed.cases[0].replica, 0);
+  EXPECT_EQ(by_seed.cases[0].spec, cp.cases[0].spec);
+  EXPECT_EQ(by_seed.cases[0].config_toml, cp.cases[0].config_toml);
+  EXPECT_NE(by_seed.cases[1].config.run.seed, 7u);
+}
+
 TEST(CampaignParse, ReplicasCombine) {
   auto one = campaign::combine_replicas({5.0}, {0.5});
   EXPECT_EQ(one.n, 1);
@@ -520,6 +571,10 @@ INSTANTIATE_TEST_SUITE_P(
                 {"base.intruder.velocity = 3: this key is set by each [[grid]]'s velocities"}},
         BadCase{"WrongType", "jobs = 1", "jobs = \"two\"", {"campaign.jobs = \"two\": expected an integer"}},
         BadCase{"ReplicasOutOfRange", "jobs = 1", "replicas = 0", {"campaign.replicas = 0: expected an integer in [1, 1000]"}},
+        BadCase{"ReplicasVaryUnknown", "jobs = 1", "replicas_vary = \"bed\"",
+                {"campaign.replicas_vary = \"bed\"", "\"seed\"", "\"position\""}},
+        BadCase{"PositionReplicasOfPouredBeds", "jobs = 1", "replicas_vary = \"position\"",
+                {"campaign.replicas_vary = \"position\" needs bed.placement = \"inserted\""}},
         BadCase{"ThreadsOutOfRange", "jobs = 1", "threads_per_case = 0", {"campaign.threads_per_case = 0"}},
         BadCase{"BadName", "name = \"bad\"", "name = \"a/b\"", {"campaign.name = \"a/b\"", "letters, digits"}},
         BadCase{"DuplicateGridName", "", "[[grid]]\nname = \"velocity\"\nshapes = [\"S2\"]\nmu = [0]\nvelocities = "
