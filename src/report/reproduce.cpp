@@ -704,10 +704,12 @@ std::string outcome_bullet(const Ctx& x) {
     else
       k[o.j.verdict]++;
   }
-  return fmt::format("- Outcome on this campaign: of {} claims, {} reproduced, {} not reproduced at this scale, {} "
+  return fmt::format("- Outcome on this campaign: of {} claims, {} reproduced, {} reproduced where tested (the "
+                     "campaign lacks some of their shapes or frictions), {} not reproduced at this scale, {} "
                      "consistent but not resolved, {} not testable on this campaign, {} not testable yet (details "
                      "above).\n",
-                     os.size(), k[ClaimVerdict::reproduced], k[ClaimVerdict::not_reproduced],
+                     os.size(), k[ClaimVerdict::reproduced], k[ClaimVerdict::reproduced_in_part],
+                     k[ClaimVerdict::not_reproduced],
                      k[ClaimVerdict::unresolved], k[ClaimVerdict::not_testable], untestable_yet);
 }
 

@@ -124,7 +124,7 @@ ClaimJudgement judge(const std::string& id, const Campaign& c, const std::vector
   dst = std::move(checks);
   std::vector<const Check*> cp;
   for (const auto& ch : dst) cp.push_back(&ch);
-  return judge_claim(cp, c.settings.sigma);
+  return judge_claim(cp, c.settings.sigma, d.frictions, d.shapes);
 }
 
 ClaimVerdict verdict(const std::string& id, const Model& m) { return judge(id, make(m)).verdict; }
@@ -132,6 +132,31 @@ ClaimVerdict verdict(const std::string& id, const Model& m) { return judge(id, m
 #define EXPECT_VERDICT(id, model, v) EXPECT_EQ(verdict(id, model), ClaimVerdict::v) << id
 
 // ---------------------------------------------------------------- the pieces
+
+// A campaign that lacks some of the shapes or frictions a sentence speaks of
+// reproduces it only where it was tested, and says what it lacks.
+TEST(ClaimCoverage, AClaimTestedOnPartOfWhatItSpeaksOfIsReproducedOnlyThere) {
+  const Model paper;
+  EXPECT_VERDICT("drag_low", paper, reproduced);
+  Model one_mu = paper;
+  one_mu.mus = {0.1};
+  const auto j = judge("drag_low", make(one_mu));
+  EXPECT_EQ(j.verdict, ClaimVerdict::reproduced_in_part);
+  EXPECT_EQ(j.missing_frictions, (std::vector<double>{0.0, 0.5}));
+  EXPECT_EQ(coverage_text(j), "none at mu = 0, 0.5");
+  // A claim about mu = 0.1 alone is whole on a campaign of mu = 0.1.
+  EXPECT_VERDICT("depth_linear", one_mu, reproduced);
+  Campaign no_s2 = make(paper);
+  std::erase_if(no_s2.velocity, [](const Point& p) { return p.shape == "S2"; });
+  const auto k = judge("drag_low", no_s2);
+  EXPECT_EQ(k.verdict, ClaimVerdict::reproduced_in_part);
+  EXPECT_EQ(k.missing_shapes, (std::vector<std::string>{"S2"}));
+  EXPECT_EQ(verdict_words(k.verdict), "reproduced where tested");
+  // A contradiction on part of the shapes is a contradiction.
+  Model broken = one_mu;
+  broken.drag = [](const std::string& s, double mu, double v) { return paper_drag(s, mu, v) * (s == "S2" ? 0.5 : 1.0); };
+  EXPECT_VERDICT("drag_low", broken, not_reproduced);
+}
 
 TEST(ClaimPieces, EquivalenceIsEstablishedOnlyWhenTheIntervalFitsTheTolerance) {
   // 2 % apart with 0.5 % errors inside 7 %: established.

@@ -289,18 +289,25 @@ TEST_F(ReproduceTest, ClaimsHaveThePapersWordsAndAVerdict) {
     ASSERT_FALSE(row.empty()) << c.id;
     const auto v = cells(row);
     ASSERT_GE(v.size(), 3u);
-    EXPECT_TRUE(v[2] == "**reproduced**" || v[2] == "**not reproduced at this scale (W = 30, h = 10)**" ||
-                v[2] == "**not testable on this campaign**" || v[2] == "**consistent, not resolved**" ||
+    // Every verdict but "not testable" may say what the campaign lacks: "(none at mu = 0.5)".
+    const auto is = [&](const std::string& words) {
+      return v[2] == "**" + words + "**" || v[2].rfind("**" + words + " (", 0) == 0;
+    };
+    EXPECT_TRUE(is("reproduced") || is("reproduced where tested") ||
+                is("not reproduced at this scale (W = 30, h = 10)") || is("consistent, not resolved") ||
+                v[2] == "**not testable on this campaign**" ||
                 (v[2] == "**not testable yet**" && c.evaluate == nullptr))
         << c.id << ": " << v[2];
   }
   // No depth series here: the depth claims cannot be tested.
   EXPECT_NE(md_.find("| `depth_linear` | l. 225 | **not testable on this campaign** |"), std::string::npos);
-  // The model's zeta1 = 1.1 lies within 0.44 of 1 (the paper's own spread): "zeta1 ≈ 1" is reproduced; its eps = -0.1 too.
-  EXPECT_NE(md_.find("| `table1_zeta1` | l. 194 | **reproduced** |"), std::string::npos);
-  EXPECT_NE(md_.find("| `table1_eps` | l. 139 | **reproduced** |"), std::string::npos);
-  // A verdict that fails names its scale.
-  EXPECT_NE(md_.find("**not reproduced at this scale (W = 30, h = 10)**"), std::string::npos);
+  // The model's zeta1 = 1.1 lies within 0.44 of 1 (the paper's own spread): "zeta1 ≈ 1" is reproduced; its eps =
+  // -0.1 too; but this campaign has mu = 0.1 alone, and the sentences speak of mu > 0 and of every mu.
+  EXPECT_NE(md_.find("| `table1_zeta1` | l. 194 | **reproduced where tested (none at mu = 0.5)** |"), std::string::npos);
+  EXPECT_NE(md_.find("| `table1_eps` | l. 139 | **reproduced where tested (none at mu = 0, 0.5)** |"),
+            std::string::npos);
+  // A verdict that fails names its scale, and what the campaign lacks.
+  EXPECT_NE(md_.find("**not reproduced at this scale (W = 30, h = 10) (none at mu = 0, 0.5)**"), std::string::npos);
   // The paper's wording is quoted.
   EXPECT_NE(md_.find("The S7 has higher F_L than the S6 for all the friction coefficients"), std::string::npos);
 }
@@ -439,7 +446,7 @@ TEST(ReproduceBeside, PutsTheOtherCampaignsVerdictInAColumn) {
     ASSERT_EQ(v.size(), 6u) << c.id;
     if (std::string(c.id) == "lift_s7_s6") {
       EXPECT_NE(v[2], "**not reproduced at this scale (W = 30, h = 10)**");
-      EXPECT_EQ(v[5], "not reproduced at this scale (W = 30, h = 10)");
+      EXPECT_EQ(v[5], "not reproduced at this scale (W = 30, h = 10) (none at mu = 0, 0.5)");
     } else if (c.family != Family::lift) {  // the other lift claims involve S7's lift too
       EXPECT_EQ("**" + v[5] + "**", v[2]) << c.id;
     }

@@ -51,6 +51,13 @@ struct ClaimDef {
   const char* tested;    // how it is tested here
   const char* needs;     // what a campaign must hold to test it (or, untestable: what must be measured)
   Evaluate evaluate;     // nullptr: not testable with what a campaign records yet
+  // The frictions the sentence speaks of (the paper ran 0, 0.1 and 0.5): a
+  // campaign without one of them can reproduce the claim only in part. Empty:
+  // a figure's own friction (the profiles), not a range of them.
+  std::vector<double> frictions = {0.0, 0.1, 0.5};
+  // The shapes it speaks of: any of them in none of the claim's relations is
+  // missing, as is a shape a check names but has no value for.
+  std::vector<std::string> shapes = {"S1", "S2", "S3", "S4", "S5", "S6", "S7"};
 };
 
 // Every claim, in the report's order (drag, contacts, lift, depth, profile).

@@ -63,7 +63,8 @@ std::string intro(double sigma) {
       "A > B is established when z = (A - B) / sqrt(err_A^2 + err_B^2) > {0}. \"≈ within X %\" is an equivalence "
       "test: established when the {0}-error interval of A - B lies inside +-X % of the larger, contradicted when "
       "|A - B| exceeds the tolerance by more than {0} errors, unresolved otherwise. A claim is **reproduced** when "
-      "every relation of every condition is established, **not reproduced at this scale** when one is contradicted "
+      "every relation of every condition is established (**reproduced where tested** when the campaign lacks some "
+      "of the shapes or frictions the sentence speaks of), **not reproduced at this scale** when one is contradicted "
       "after Holm's correction over all the claim's relations (family level Phi(-{0}) one-sided), and **consistent, "
       "not resolved** otherwise. The deciding relation is the strongest contradiction, or else the least "
       "established relation, with its effect size and z.\n\n",
@@ -77,7 +78,7 @@ std::vector<ClaimOutcome> claim_outcomes(const ClaimsView& v) {
   for (const auto& d : claims()) {
     ClaimOutcome o;
     o.def = &d;
-    o.j = judge_claim(checks_of(v.a, d.id), v.sigma);
+    o.j = judge_claim(checks_of(v.a, d.id), v.sigma, d.frictions, d.shapes);
     const bool depth = d.family == Family::depth;
     if (!d.evaluate)
       o.words = "not testable yet";
@@ -85,6 +86,8 @@ std::vector<ClaimOutcome> claim_outcomes(const ClaimsView& v) {
       o.words = "not testable on this campaign";
     else
       o.words = verdict_words(o.j.verdict, depth ? v.scale_depth : v.scale_velocity);
+    if (const auto missing = coverage_text(o.j); !missing.empty() && o.j.verdict != ClaimVerdict::not_testable)
+      o.words += " (" + missing + ")";
     out.push_back(std::move(o));
   }
   return out;

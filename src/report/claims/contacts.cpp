@@ -132,11 +132,11 @@ std::vector<ClaimDef> contact_claims() {
        "\"In regime II, it can be seen that zeta1 ≈ 1 for all shapes in accord with the previous results for mu>0\"; "
        "\"Except for the frictionless (mu=0) systems where the trends are not clear\"",
        "per fit at mu > 0: zeta1 ≈ 1 within 0.44, the largest deviation from 1 of the paper's own mu > 0 rows",
-       "regime II fits at mu > 0", table1_zeta1},
+       "regime II fits at mu > 0", table1_zeta1, {0.1, 0.5}},
       {"table1_zeta2", Family::contacts, 194,
        "\"As for the regime III, zeta2 ≈ 2 is consistent with a v^2 dependence of kinetic drag\" (mu > 0, as zeta1)",
        "per fit at mu > 0: zeta2 ≈ 2 within 0.59, the largest deviation from 2 of the paper's own mu > 0 rows",
-       "regime III fits at mu > 0 (steady points at v >= 10)", table1_zeta2},
+       "regime III fits at mu > 0 (steady points at v >= 10)", table1_zeta2, {0.1, 0.5}},
       {"n_saturation", Family::contacts, 139,
        "\"Two distinct regimes can be identified; an exponential one in which N ∝ e^{eps v} and a second in which "
        "N = N_inf is constant ... consistently present for all the shapes and for all the mu\"",

@@ -60,6 +60,9 @@ void depth_spread(const ClaimDef& d, const ClaimInput& in, std::vector<Check>& o
     Check ch = open_check(d, base(key.first, key.second), key.first, key.second, kNaN);
     std::vector<std::string> vals;
     for (const auto& [h, sv] : byh) {
+      for (const auto& shape : kAllShapes)
+        if (!sv.count(shape) && std::find(ch.missing.begin(), ch.missing.end(), shape) == ch.missing.end())
+          ch.missing.push_back(shape);
       if (sv.size() < 2) continue;
       auto lo = sv.begin(), hi = sv.begin();
       for (auto it = sv.begin(); it != sv.end(); ++it) {
@@ -226,41 +229,41 @@ std::vector<ClaimDef> depth_claims() {
        "F_D,S7 ≈ F_D,S3 ≈ F_D,S5 ≈ F_D,S6. The same trend is also observed for v/sqrt(dg)=5\"; the others \"have "
        "identical F_D within five percent of each other at a particular depth\"",
        "that chain at every depth of every (mu, v) of the depth series, ≈ within 5 % as an equivalence test",
-       "a depth series with several shapes", depth_drag_order},
+       "a depth series with several shapes", depth_drag_order, {0.1}},
       {"depth_spread", Family::depth, 225,
        "\"the difference between the highest (S2) and lowest (S7) drag forces calculated for one random depth is not "
        "more than 25%\"",
        "at each depth (any of them could be the random one): (highest - lowest) / highest <= 25 %, with its error",
-       "a depth series with several shapes", depth_spread},
+       "a depth series with several shapes", depth_spread, {0.1}, {}},
       {"depth_linear", Family::depth, 225,
        "\"F_D increases linearly with an increase in h/d for all the intruders considered here\"",
        "per shape: the slope b of F_D = a + b h above 0, and the straight line not rejected by its chi^2 at the "
        "significance level",
-       "a depth series with at least 3 depths per shape", depth_linear},
+       "a depth series with at least 3 depths per shape", depth_linear, {0.1}},
       {"depth_proportional", Family::depth, 225,
        "\"confirming that the drag is proportional to the hydrostatic pressure\" (Fig. 7: \"a straight line of slope "
        "1 on the log-log scale\", l. 213)",
        "per shape: F_D / h at the shallowest and the deepest depth ≈ within 5 % (l. 225), as an equivalence test",
-       "a depth series with at least 2 depths per shape", depth_proportional},
+       "a depth series with at least 2 depths per shape", depth_proportional, {0.1}},
       {"depth_lift_extremes", Family::depth, 227,
        "\"S6 and S7 ... have the lowest and highest lift forces, respectively for almost at all the depths "
        "considered\"",
        "per (mu, v): S7 above every other shape, and S6 below, established at all depths but at most one; not "
        "reproduced when contradicted at more than one",
-       "S6, S7 and another shape in the depth series", depth_lift_extremes},
+       "S6, S7 and another shape in the depth series", depth_lift_extremes, {0.1}, {"S6", "S7"}},
       {"depth_lift_s6", Family::depth, 227,
        "\"The lift force acting on S6 moving at v/sqrt(dg)=1 shows little variation with depth, while at "
        "v/sqrt(dg)=5 it decreases with the intruder depth\"",
        "S6: the change of a line fitted to F_L over depth ≈ 0 within 5 % (l. 225) of the larger end at v = 1; below "
        "0 at v = 5",
-       "S6 at 3 depths or more at v = 1 or 5", depth_lift_s6},
+       "S6 at 3 depths or more at v = 1 or 5", depth_lift_s6, {0.1}, {"S6"}},
       {"depth_lift_v1", Family::depth, 227,
        "\"Minimal change in lift force for intruders S3, S4 and S5 is observed at v/sqrt(dg)=1. The lift force on "
        "intruders S1 and S2 increases sharply below a certain depth for v/sqrt(dg)=1. For the same velocity F_L on "
        "S7 increases up to a certain depth and then saturates\"",
        "v = 1: S3, S4, S5 flat (change ≈ 0 within 5 %); S1, S2 and S7 higher at the deepest than at the shallowest "
        "depth; S7's two deepest ≈ within 5 %",
-       "a depth series at v = 1 with 3 depths or more", depth_lift_v1},
+       "a depth series at v = 1 with 3 depths or more", depth_lift_v1, {0.1}, {"S1", "S2", "S3", "S4", "S5", "S7"}},
   };
 }
 

@@ -133,6 +133,9 @@ void add_chain_check(std::vector<Check>& out, const ClaimDef& def, const std::st
   ch.relations = chain_relations(spec, vals, tol, sigma, missing);
   ch.values = chain_values(spec, vals, extra);
   if (!missing.empty()) ch.note = "no data for " + missing;
+  for (const auto& g : parse_chain(spec))
+    for (const auto& m : g.members)
+      if (!vals.count(m) || !vals.at(m).ok()) ch.missing.push_back(m);
   finish_check(ch, {}, out);
 }
 

@@ -192,23 +192,29 @@ void lift_saturates(const ClaimDef& d, const ClaimInput& in, std::vector<Check>&
     Check ch = open_check(d, fmt::format("mu = {}", fmt_mu(mu)), mu, kNaN, in.c.main_depth);
     std::vector<std::string> vals;
     int yes = 0, no = 0, n = 0;
+    std::vector<std::string> counted;
     for (const auto& shape : kAllShapes) {
       Series hi;
       for (const auto& p : series_of(byv, shape))
         if (in_open(p.first, s.lift_high)) hi.push_back(p);
-      if (hi.size() < 2) continue;
+      if (hi.size() < 2) {
+        ch.missing.push_back(shape);
+        continue;
+      }
       const auto& a = hi[hi.size() - 2];
       const auto& b = hi.back();
       const Relation r = approx(shape, a.second, b.second, s.approx_tol, s.sigma, {shape});
       yes += r.status == RelationStatus::yes;
       no += r.status == RelationStatus::no;
       ++n;
+      counted.push_back(shape);
       vals.push_back(fmt::format("{} {} (v={}) {} (v={}): {}", shape, pm(a.second), vlabel(a.first), pm(b.second),
                                  vlabel(b.first), to_string(r.status)));
     }
     if (n > 0)
       ch.relations.push_back(count_of("most shapes saturate", yes, no, n, n / 2 + 1,
-                                      fmt::format("{} of {} saturated, {} not (need {})", yes, n, no, n / 2 + 1)));
+                                      fmt::format("{} of {} saturated, {} not (need {})", yes, n, no, n / 2 + 1),
+                                      counted));
     finish_check(ch, vals, out);
   }
 }
@@ -280,7 +286,7 @@ std::vector<ClaimDef> lift_claims() {
        "ordered as follows: F_L,S2 > F_L,S1 > F_L,S4 > F_L,S7 > F_L,S3 > F_D,S5 > F_L,S6\" (F_D,S5 printed for F_L,S5)",
        "mu = 0: per shape the maximum F_L over 6 < v < 14 (l. 203) in that order, and above the largest F_L outside "
        "the regime",
-       "mu = 0 and steady points in 6 < v < 14 and outside", lift_mid_order},
+       "mu = 0 and steady points in 6 < v < 14 and outside", lift_mid_order, {0.0}},
       {"lift_s2_max", Family::lift, 220,
        "\"For both frictional and frictionless systems, the maximum F_L is observed for S2 (rectangle) in the "
        "intermediate velocity regime\"",
@@ -289,54 +295,54 @@ std::vector<ClaimDef> lift_claims() {
        "\"For systems with friction coefficients mu=0.1 and 0.5, the lift force on S1, S2 and S4 is higher than on "
        "the other shapes in the intermediate velocity regime\"",
        "{S1,S2,S4} > {S3,S5,S6,S7} on the mean F_L over 6 < v < 14, each mu > 0",
-       "mu > 0 and steady points in 6 < v < 14", lift_mid_group},
+       "mu > 0 and steady points in 6 < v < 14", lift_mid_group, {0.1, 0.5}},
       {"lift_s7_s6", Family::lift, 218, "\"The S7 has higher F_L than the S6 for all the friction coefficients\"",
-       "S7 > S6 at every sampled v, every mu", "S6 and S7 at common velocities", lift_s7_s6},
+       "S7 > S6 at every sampled v, every mu", "S6 and S7 at common velocities", lift_s7_s6, {0.0, 0.1, 0.5}, {"S6", "S7"}},
       {"lift_s6_negative", Family::lift, 209,
        "\"a negative F_L is observed for an equilateral triangle with its edge pointing opposite to its direction of "
        "motion (S6) in the low velocity regime\" (low: \"0.1<v/sqrt(dg)<4\", l. 203)",
        "0 > F_L(S6) at every sampled 0.1 <= v < 4 (the paper's open range; 0.1 is its lowest velocity), every mu",
-       "S6 at 0.1 <= v < 4", lift_s6_negative},
+       "S6 at 0.1 <= v < 4", lift_s6_negative, {0.0, 0.1, 0.5}, {"S6"}},
       {"lift_s2_peak", Family::lift, 203,
        "\"In both frictional and frictionless systems the maximum lift force for this shape [S2] is observed at "
        "v/sqrt(dg)=12 followed by a sharp decrease\"",
        "F_L(S2) at the sampled v nearest 12 (in s2_lift_peak) above F_L(S2) at every other v, the next one included, "
        "every mu",
-       "S2 at velocities below, at and above 12", lift_s2_peak},
+       "S2 at velocities below, at and above 12", lift_s2_peak, {0.0, 0.1, 0.5}, {"S2"}},
       {"lift_flat_mu0", Family::lift, 220,
        "\"independence of F_L on the intruder's velocity in the range 0.1<v/sqrt(dg)<2 for mu=0.0 for all the shapes\"",
        "mu = 0, per shape: the change of a line fitted to F_L over 0.1 <= v < 2 ≈ 0 within 7 % (l. 94) of the larger "
        "fitted end, as an equivalence test",
-       "mu = 0 and at least 3 velocities in 0.1 <= v < 2", lift_flat_mu0},
+       "mu = 0 and at least 3 velocities in 0.1 <= v < 2", lift_flat_mu0, {0.0}},
       {"lift_little_variation_mu0", Family::lift, 209,
        "\"The lift force on the equilateral triangle S7 ..., disc S3, and ellipse major S5 shapes varies little with "
        "v for mu=0.0\"",
        "mu = 0: the largest and smallest F_L over every v ≈ within 7 %, for S3, S5 and S7",
-       "mu = 0 and several velocities of S3, S5, S7", lift_little_variation_mu0},
+       "mu = 0 and several velocities of S3, S5, S7", lift_little_variation_mu0, {0.0}, {"S3", "S5", "S7"}},
       {"lift_saturates", Family::lift, 209,
        "\"For most of the shapes F_L saturates in the third regime\" (l. 203); \"the lift force saturates for most of "
        "the shapes in higher velocity regime\" (l. 209)",
        "per mu: F_L at the two highest sampled v in 14 < v <= 20 ≈ within 7 %, established for more than half the "
        "shapes (\"most\")",
-       "two steady velocities above 14", lift_saturates},
+       "two steady velocities above 14", lift_saturates, {0.0, 0.1, 0.5}, {}},
       {"lift_decline", Family::lift, 209,
        "\"This flow detachment plays an important role in the decrease of F_L beyond a certain v for shapes S1 "
        "(square), S2 (rectangle) and S4 (ellipse ...)\"",
        "S1, S2, S4, every mu: the largest F_L below the highest v above F_L at the highest v",
-       "at least 3 steady velocities", lift_decline},
+       "at least 3 steady velocities", lift_decline, {0.0, 0.1, 0.5}, {"S1", "S2", "S4"}},
       {"lift_s7_low_max", Family::lift, 218,
        "\"For mu=0.1 the lift force was maximum at low velocity regime for the S7 with gradually saturating at higher "
        "velocity\"",
        "mu = 0.1: S7's largest F_L over 0.1 <= v < 4 above its largest F_L elsewhere", "S7 at mu = 0.1",
-       lift_s7_low_max},
+       lift_s7_low_max, {0.1}, {"S7"}},
       {"lift_mu05_low_high", Family::lift, 216,
        "\"for mu=0.5 the lift force is higher for S3 and S5, in the low velocity regime and then gradually saturates "
        "in the high velocity regime\"",
        "mu = 0.5: S3 and S5's mean F_L over 0.1 <= v < 4 above their mean over 14 < v <= 20",
-       "S3, S5 at mu = 0.5, low and high velocities", lift_mu05_low_high},
+       "S3, S5 at mu = 0.5, low and high velocities", lift_mu05_low_high, {0.5}, {"S3", "S5"}},
       {"lift_mu01_little_variation", Family::lift, 216,
        "\"The lift force on shapes S3, S5, and S6 show little variation for mu=0.1 for a range of v\"",
-       "not testable as printed", "the range of v, which the paper does not print", nullptr},
+       "not testable as printed", "the range of v, which the paper does not print", nullptr, {0.1}},
       {"lift_s6_small", Family::lift, 216,
        "\"Unlike the other shapes the net lift force on S6 is small for all values of mu\"", "not testable as printed",
        "a scale for \"small\", which the paper does not give", nullptr},

@@ -132,36 +132,36 @@ std::vector<ClaimDef> profile_claims() {
        "the backside there is a decrease\"",
        "per shape, Fig. 9's lowest against its highest v: the share of the contacts on |theta| < pi/2 rises (N itself "
        "falls with v, l. 139), the contacts on |theta| > pi/2 fall",
-       "profiles (profile_theta.csv) at two velocities or more", profile_contacts},
+       "profiles (profile_theta.csv) at two velocities or more", profile_contacts, {}},
       {"profile_blunt_front", Family::profile, 246,
        "\"The shapes S1, S2 and S6, having a blunt face to the moving direction has higher drag for theta value, "
        "pi/3 to -pi/3\"",
        "S1, S2, S6 at each of Fig. 9's v: the drag per radian on |theta| < pi/3 above that on the rest",
-       "profiles of S1, S2, S6", profile_blunt_front},
+       "profiles of S1, S2, S6", profile_blunt_front, {}, {"S1", "S2", "S6"}},
       {"profile_front_peak", Family::profile, 246,
        "\"The curved intruders S3 and S5 have a maximum drag force for theta=0. The shapes S4 and S7 which have a "
        "pointed edge to its direction of motion, experiences a higher drag at theta=0\"",
        "S3, S4, S5, S7 at each of Fig. 9's v: the angular bin of the largest drag touches theta = 0",
-       "profiles of S3, S4, S5, S7", profile_front_peak},
+       "profiles of S3, S4, S5, S7", profile_front_peak, {}, {"S3", "S4", "S5", "S7"}},
       {"profile_s7_faces", Family::profile, 248,
        "\"the S7 experiences strong positive lift forces on its lower leading face -2pi/3<theta<0 and a weaker "
        "negative lift force on its upper leading face, 0<theta<2pi/3\"",
        "S7 at each of Fig. 9's v: the lift summed over -2pi/3 < theta < 0 positive, over 0 < theta < 2pi/3 "
        "negative and smaller in size",
-       "profiles of S7", profile_s7_faces},
+       "profiles of S7", profile_s7_faces, {}, {"S7"}},
       {"profile_curved_lower", Family::profile, 248,
        "\"The curved intruders S3, S4 and S5 exhibit a higher positive lift force suggesting a larger number of "
        "particle contacts on their lower surface\"",
        "S3, S4, S5 at each of Fig. 9's v: more contacts on theta < 0 than on theta > 0", "profiles of S3, S4, S5",
-       profile_curved_lower},
+       profile_curved_lower, {}, {"S3", "S4", "S5"}},
       {"profile_back_zero", Family::profile, 246, "\"Thus the force is almost zero for pi/2<|theta|<pi\"",
-       "not testable as printed", "a scale for \"almost zero\", which the paper does not give", nullptr},
+       "not testable as printed", "a scale for \"almost zero\", which the paper does not give", nullptr, {}},
       {"profile_blunt_lift", Family::profile, 248,
        "\"The shapes S1, S2 and S6 exhibit similar lift force profiles for |theta|<pi/4\"; \"S2 (rectangle) "
        "experiences high lift force for pi/4<theta<2pi/3\"; S6 \"experiences essentially zero lift on its trailing "
        "sides (|theta|>pi/3)\"",
        "not testable as printed", "a scale for \"similar\", \"high\" and \"essentially zero\", which the paper does not give",
-       nullptr},
+       nullptr, {}},
       {"flow_detachment", Family::profile, 203,
        "\"At v/sqrt(dg)=8 flow detachment from the upper surface of the intruder is evident ... Beyond v/sqrt(dg)=12 "
        "... flow detachment from both the upper and lower surfaces of the intruder as shown in Fig. 6 (d) for "
@@ -170,7 +170,7 @@ std::vector<ClaimDef> profile_claims() {
        "not testable yet",
        "the area of the void behind the body and its extent above and below the centre line (issue 35's "
        "coarse-grained packing); the contacts at the back are tested by profile_contacts",
-       nullptr},
+       nullptr, {}},
   };
 }
 

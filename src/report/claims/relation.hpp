@@ -54,6 +54,7 @@ struct Check {
   std::vector<Relation> relations;
   CheckVerdict verdict = CheckVerdict::no_data;
   std::string note;
+  std::vector<std::string> missing;  // shapes the claim names that have no value here
 };
 
 // A > B: yes when z > sigma, weak when 0 < z <= sigma, against when

@@ -1,11 +1,13 @@
 #include "report/claims/verdict.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <set>
 
 #include "report/tables.hpp"
 
@@ -87,9 +89,46 @@ void find_cause(ClaimJudgement& j, const std::vector<Rel>& rels, double sigma) {
   j.without_cause = verdict_over(rest, sigma);
 }
 
+// What the claim speaks of and the checks lack: every relation established
+// on part of it reproduces it only in part.
+void find_missing(ClaimJudgement& j, const std::vector<const Check*>& checks, const std::vector<double>& frictions,
+                  const std::vector<std::string>& shapes) {
+  std::set<std::string> missing, seen;
+  std::set<double> tested;
+  for (const Check* c : checks) {
+    if (c->relations.empty()) continue;  // a condition with nothing measured: its friction may be missing
+    missing.insert(c->missing.begin(), c->missing.end());
+    tested.insert(c->mu);
+    for (const auto& r : c->relations) seen.insert(r.shapes.begin(), r.shapes.end());
+  }
+  for (const auto& s : shapes)
+    if (!seen.count(s)) missing.insert(s);
+  for (const auto& s : missing) (seen.count(s) ? j.shapes_missing_somewhere : j.missing_shapes).push_back(s);
+  for (double mu : frictions)
+    if (std::none_of(tested.begin(), tested.end(), [mu](double t) { return std::fabs(t - mu) < 1e-9; }))
+      j.missing_frictions.push_back(mu);
+  if (j.verdict == ClaimVerdict::reproduced &&
+      (!j.missing_shapes.empty() || !j.shapes_missing_somewhere.empty() || !j.missing_frictions.empty()))
+    j.verdict = ClaimVerdict::reproduced_in_part;
+}
+
 }  // namespace
 
-ClaimJudgement judge_claim(const std::vector<const Check*>& checks, double sigma) {
+std::string coverage_text(const ClaimJudgement& j) {
+  std::vector<std::string> parts;
+  if (!j.missing_shapes.empty()) parts.push_back(fmt::format("no data for {}", fmt::join(j.missing_shapes, ", ")));
+  if (!j.shapes_missing_somewhere.empty())
+    parts.push_back(fmt::format("{} missing at some conditions", fmt::join(j.shapes_missing_somewhere, ", ")));
+  if (!j.missing_frictions.empty()) {
+    std::vector<std::string> mus;
+    for (double mu : j.missing_frictions) mus.push_back(num(mu));
+    parts.push_back(fmt::format("none at mu = {}", fmt::join(mus, ", ")));
+  }
+  return fmt::format("{}", fmt::join(parts, "; "));
+}
+
+ClaimJudgement judge_claim(const std::vector<const Check*>& checks, double sigma, const std::vector<double>& frictions,
+                           const std::vector<std::string>& shapes) {
   ClaimJudgement j;
   std::vector<Rel> rels;
   for (const Check* c : checks) {
@@ -119,12 +158,14 @@ ClaimJudgement judge_claim(const std::vector<const Check*>& checks, double sigma
     j.deciding_check = best->c;
   }
   if (j.verdict == ClaimVerdict::not_reproduced) find_cause(j, rels, sigma);
+  if (j.verdict != ClaimVerdict::not_testable) find_missing(j, checks, frictions, shapes);
   return j;
 }
 
 std::string verdict_words(ClaimVerdict v, const std::string& scale) {
   switch (v) {
     case ClaimVerdict::reproduced: return "reproduced";
+    case ClaimVerdict::reproduced_in_part: return "reproduced where tested";
     case ClaimVerdict::unresolved: return "consistent, not resolved";
     case ClaimVerdict::not_reproduced:
       return scale.empty() ? "not reproduced at this scale" : fmt::format("not reproduced at this scale ({})", scale);

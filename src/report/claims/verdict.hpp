@@ -13,7 +13,9 @@
 
 namespace dragdem::report {
 
-enum class ClaimVerdict { reproduced, unresolved, not_reproduced, not_testable };
+// reproduced_in_part: every relation established, but some of the shapes or
+// frictions the sentence speaks of are not in the campaign.
+enum class ClaimVerdict { reproduced, reproduced_in_part, unresolved, not_reproduced, not_testable };
 
 // Holm's step-down over one-sided p-values at family level alpha: which are rejected.
 std::vector<bool> holm(const std::vector<double>& p, double alpha);
@@ -34,10 +36,20 @@ struct ClaimJudgement {
   std::string cause;
   int cause_count = 0;
   ClaimVerdict without_cause = ClaimVerdict::not_testable;
+  // What the sentence speaks of that the campaign lacks: shapes in none of
+  // the relations, shapes some tested check names but has no value for, and
+  // frictions (of the claim's) with no tested check.
+  std::vector<std::string> missing_shapes, shapes_missing_somewhere;
+  std::vector<double> missing_frictions;
 };
-ClaimJudgement judge_claim(const std::vector<const Check*>& checks, double sigma);
+// `frictions`, `shapes`: those the claim's sentence speaks of (ClaimDef's).
+ClaimJudgement judge_claim(const std::vector<const Check*>& checks, double sigma,
+                           const std::vector<double>& frictions = {}, const std::vector<std::string>& shapes = {});
+// "no data for S2, S4; S5 missing at some conditions; none at mu = 0, 0.5", or "" when nothing is missing.
+std::string coverage_text(const ClaimJudgement& j);
 
-// "reproduced", "consistent, not resolved", "not reproduced at this scale (W = 100, h = 30)", "not testable".
+// "reproduced", "reproduced where tested", "consistent, not resolved",
+// "not reproduced at this scale (W = 100, h = 30)", "not testable".
 std::string verdict_words(ClaimVerdict v, const std::string& scale = "");
 // The deciding relation in words: condition, label, values, effect and z.
 std::string deciding_text(const ClaimJudgement& j);
