@@ -199,6 +199,51 @@ class PlacementCompare(unittest.TestCase):
         self.assertEqual(p.returncode, 1)
         self.assertIn("S1 mu=0.1 v=2: the intruder depths achieved differ by 2.00 d", p.stderr)
 
+    def make_places(self, places):
+        """places: (shape, v, [F_D of each place]); F_L = 0.15 F_D, N = 24, errors 0.5 %."""
+        path = os.path.join(self.dir.name, "places.sqlite")
+        con = sqlite3.connect(path)
+        con.execute(SCHEMA)
+        for shape, v, drags in places:
+            for k, fd in enumerate(drags):
+                con.execute("INSERT INTO cases(series, shape, mu, velocity, depth, replica, status, dir, F_D, F_D_err, "
+                            "F_L, F_L_err, N, N_err, steady) VALUES ('velocity', ?, 0.1, ?, 105, ?, 'done', ?, ?, ?, ?, "
+                            "?, 24, 0.12, 1)", (shape, v, k, f"cases/{shape}_v{v:g}_r{k}", fd, 0.005 * fd,
+                                                0.15 * fd, 0.005 * fd))
+        con.commit()
+        con.close()
+        return path
+
+    def test_the_poured_value_is_judged_against_the_scatter_between_places(self):
+        # v = 2: places 3500 .. 3700 (SD 81.6, 4.5 times their 18 error) around the poured 3600: within.
+        # v = 12: places at 3000 +- 8.2, the poured 3600: beyond the scatter. S3 has one place only: no columns.
+        places = self.make_places([("S1", 2.0, [3600.0, 3500.0, 3700.0, 3600.0]),
+                                   ("S1", 12.0, [3000.0, 3010.0, 2990.0, 3000.0]), ("S3", 2.0, [3600.0])])
+        rows = self.compare([inserted(), inserted(v=12.0), inserted("S3")], [poured(), poured(v=12.0), poured("S3")],
+                            "--replicas", places)
+        a, b, c = rows[("S1", 2.0)], rows[("S1", 12.0)], rows[("S3", 2.0)]
+        sd = math.sqrt(20000.0 / 3)
+        self.assertEqual(a["F_D_places"], "4")
+        self.assertAlmostEqual(float(a["F_D_places_sd"]), sd, places=2)
+        self.assertAlmostEqual(float(a["F_D_R"]), sd / math.sqrt((18.0 ** 2 + 17.5 ** 2 + 18.5 ** 2 + 18.0 ** 2) / 4),
+                               places=3)
+        self.assertAlmostEqual(float(a["F_D_z_bed"]), 0.0, places=6)
+        self.assertEqual(a["F_D_bed_verdict"], "within the scatter")
+        self.assertAlmostEqual(float(b["F_D_z_bed"]), 600.0 / (math.sqrt(200.0 / 3) * math.sqrt(1.25)), places=2)
+        self.assertEqual(b["F_D_bed_verdict"], "beyond the scatter")
+        self.assertEqual(c.get("F_D_places", ""), "")
+        with open(os.path.join(self.out, "TABLE.md")) as f:
+            self.assertIn("## Against the scatter between places", f.read())
+
+    def test_replicas_without_two_places_of_any_pair_are_refused(self):
+        places = self.make_places([("S1", 2.0, [3600.0])])
+        make_db(self.ins, "inserted", [inserted()])
+        make_db(self.pour, "poured", [poured()])
+        p = self.run_tool(self.ins, self.pour, self.out, "--replicas", places)
+        self.assertEqual(p.returncode, 1)
+        self.assertIn("no pair's shape, mu and velocity has two done, steady replicas there", p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(self.out, "placement.csv")))
+
     def test_bad_input_is_refused(self):
         make_db(self.pour, "poured", [poured()])
         missing = os.path.join(self.dir.name, "missing.sqlite")
