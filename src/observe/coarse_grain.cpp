@@ -1,5 +1,7 @@
 #include "observe/coarse_grain.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -22,21 +24,58 @@ constexpr double kWeights[4] = {0.5 * 0.3478548451374538, 0.5 * 0.65214515486254
 
 int count(double lo, double hi, double h) { return static_cast<int>(std::floor((hi - lo) / h + 1e-9)) + 1; }
 
+// Grid points a separable Gaussian's factors are kept for on the stack; a
+// finer grid (more than this many points across 6 widths) takes the direct path.
+constexpr int kMaxReach = 128;
+
+// The grid points within the kernel's reach of p: [i0, i1] x [j0, j1].
+struct Reach {
+  int i0, i1, j0, j1;
+};
+Reach reach_of(const CgGrid& g, Vec2 p) {
+  const double R = g.cutoff(), h = g.spacing;
+  return {std::max(0, static_cast<int>(std::ceil((p.x - R - g.x_min) / h))),
+          std::min(g.nx() - 1, static_cast<int>(std::floor((p.x + R - g.x_min) / h))),
+          std::max(0, static_cast<int>(std::ceil((p.y - R - g.y_min) / h))),
+          std::min(g.ny() - 1, static_cast<int>(std::floor((p.y + R - g.y_min) / h)))};
+}
+
 // Calls add(k, phi) for every grid point k within the kernel's reach of p.
+// The Gaussian is a product of its x and y factors, so a point's weight
+// costs a multiplication instead of an exponential: 2 x 13 of them per
+// spread instead of 169 at the default grid (w = 1, spacing 0.5).
 template <class Add>
 void spread(const CgGrid& g, Vec2 p, double weight, Add&& add) {
-  const double R = g.cutoff(), h = g.spacing;
-  const int nx = g.nx(), ny = g.ny();
-  const int i0 = std::max(0, static_cast<int>(std::ceil((p.x - R - g.x_min) / h)));
-  const int i1 = std::min(nx - 1, static_cast<int>(std::floor((p.x + R - g.x_min) / h)));
-  const int j0 = std::max(0, static_cast<int>(std::ceil((p.y - R - g.y_min) / h)));
-  const int j1 = std::min(ny - 1, static_cast<int>(std::floor((p.y + R - g.y_min) / h)));
-  for (int j = j0; j <= j1; ++j) {
+  const Reach r = reach_of(g, p);
+  if (r.i1 < r.i0 || r.j1 < r.j0) return;
+  const double h = g.spacing, w2 = g.width * g.width, cut2 = 9 * w2;
+  const auto nx = static_cast<std::size_t>(g.nx());
+  const int ni = r.i1 - r.i0 + 1, nj = r.j1 - r.j0 + 1;
+  const bool separable = g.kernel == CgKernel::Gaussian && ni <= kMaxReach && nj <= kMaxReach;
+  std::array<double, kMaxReach> fx{}, fy{};
+  if (separable) {
+    const double a = weight * kGaussNorm / w2;
+    for (int i = 0; i < ni; ++i) {
+      const double dx = g.x_min + (r.i0 + i) * h - p.x;
+      fx[static_cast<std::size_t>(i)] = std::exp(-0.5 * dx * dx / w2);
+    }
+    for (int j = 0; j < nj; ++j) {
+      const double dy = g.y_min + (r.j0 + j) * h - p.y;
+      fy[static_cast<std::size_t>(j)] = a * std::exp(-0.5 * dy * dy / w2);
+    }
+  }
+  for (int j = r.j0; j <= r.j1; ++j) {
     const double dy = g.y_min + j * h - p.y;
-    for (int i = i0; i <= i1; ++i) {
-      const double dx = g.x_min + i * h - p.x;
-      const double phi = cg_kernel(g, dx * dx + dy * dy);
-      if (phi > 0) add(static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(i), weight * phi);
+    const std::size_t row = static_cast<std::size_t>(j) * nx;
+    for (int i = r.i0; i <= r.i1; ++i) {
+      const double dx = g.x_min + i * h - p.x, r2 = dx * dx + dy * dy;
+      if (separable) {
+        if (r2 < cut2) add(row + static_cast<std::size_t>(i),
+                           fy[static_cast<std::size_t>(j - r.j0)] * fx[static_cast<std::size_t>(i - r.i0)]);
+        continue;
+      }
+      const double phi = cg_kernel(g, r2);
+      if (phi > 0) add(row + static_cast<std::size_t>(i), weight * phi);
     }
   }
 }
@@ -135,6 +174,13 @@ double cg_kernel(const CgGrid& g, double r2) {
   if (q >= 1) return 0;
   const double t = 1 - q;
   return 5 / (std::numbers::pi * w * w) * (1 + 3 * q) * t * t * t;
+}
+
+ContactWindow cg_window(const CgGrid& g, const Particles& ps, Vec2 centre, double box_width) {
+  double r_max = 0;
+  for (double r : ps.radius) r_max = std::max(r_max, r);
+  const double m = g.cutoff() + 2 * r_max;
+  return {centre, box_width, g.x_min - m, g.x_max + m, g.y_min - m, g.y_max + m};
 }
 
 void cg_accumulate(const CgGrid& g, const Particles& ps, const std::vector<ContactForce>& contacts, Vec2 centre,

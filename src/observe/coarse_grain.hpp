@@ -67,6 +67,11 @@ struct CgSums {
 // mass here) and the contacts of the same step, relative to the body's
 // centre `centre` in a box periodic in x of width `box_width`. Serial, in
 // storage order: the same state gives the same bits on any thread count.
+// The contacts a sample needs (contact_forces' `near`): those whose grain
+// lies within the kernel's cutoff and a contact's longest branch (a grain's
+// diameter, the largest of `ps`) of the grid; the others add nothing.
+ContactWindow cg_window(const CgGrid& g, const Particles& ps, Vec2 centre, double box_width);
+
 void cg_accumulate(const CgGrid& g, const Particles& ps, const std::vector<ContactForce>& contacts, Vec2 centre,
                    double box_width, CgSums& sums);
 

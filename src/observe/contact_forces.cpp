@@ -8,9 +8,11 @@ namespace {
 
 // An exact body's contacts: j is the body (its anchor's id and centre, the image nearest the
 // grain), the contact point is on the outline and the normal from the grain into the body.
-void append_exact(const engine::ExactBody& body, const Particles& ps, double W, std::vector<ContactForce>& out) {
+void append_exact(const engine::ExactBody& body, const Particles& ps, double W, const ContactWindow* near,
+                  std::vector<ContactForce>& out) {
   const std::uint32_t a = ps.index_of_id(body.anchor_id());
   for (const auto& b : body.contacts()) {
+    if (near && !near->contains(ps.x[b.slot], ps.y[b.slot])) continue;
     ContactForce c;
     c.id_i = ps.id[b.slot];
     c.id_j = body.anchor_id();
@@ -35,13 +37,21 @@ void append_exact(const engine::ExactBody& body, const Particles& ps, double W, 
 
 }  // namespace
 
-std::vector<ContactForce> contact_forces(const engine::Engine& e) {
+bool ContactWindow::contains(double x, double y) const {
+  double dx = x - centre.x;
+  if (box_width > 0) dx -= box_width * std::round(dx / box_width);
+  const double dy = y - centre.y;
+  return dx >= x_lo && dx <= x_hi && dy >= y_lo && dy <= y_hi;
+}
+
+std::vector<ContactForce> contact_forces(const engine::Engine& e, const ContactWindow* near) {
   const Particles& ps = e.particles();
   const auto& L = e.list();
   std::vector<ContactForce> out;
   for (std::size_t k = 0; k < L.entries(); ++k) {
     if (!L.touch[k]) continue;
     const std::uint32_t i = L.owner[k], j = L.partner[k];
+    if (near && !near->contains(ps.x[i], ps.y[i])) continue;
     ContactForce c;
     c.id_i = ps.id[i];
     c.id_j = ps.id[j];
@@ -62,7 +72,7 @@ std::vector<ContactForce> contact_forces(const engine::Engine& e) {
     c.ft = -c.fx * c.ny + c.fy * c.nx;
     out.push_back(c);
   }
-  if (const auto* body = e.exact_body()) append_exact(*body, ps, e.params().box_width, out);
+  if (const auto* body = e.exact_body()) append_exact(*body, ps, e.params().box_width, near, out);
   return out;
 }
 

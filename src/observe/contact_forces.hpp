@@ -23,6 +23,18 @@ struct ContactForce {
   double overlap = 0;                // r_i + r_j - |x_j - x_i|
 };
 
-std::vector<ContactForce> contact_forces(const engine::Engine& e);
+// A rectangle of the body's frame (x relative to `centre`, nearest periodic
+// image in a box of width `box_width`, 0: not periodic).
+struct ContactWindow {
+  Vec2 centre;
+  double box_width = 0;
+  double x_lo = 0, x_hi = 0, y_lo = 0, y_hi = 0;
+  bool contains(double x, double y) const;
+};
+
+// Every touching pair; with `near`, only those whose i lies in it (the
+// coarse-graining's reach: a paper-scale bed has 10^5 contacts, its grid a
+// few thousand, and copying them all was most of a field sample's cost).
+std::vector<ContactForce> contact_forces(const engine::Engine& e, const ContactWindow* near = nullptr);
 
 }  // namespace dragdem::observe

@@ -353,9 +353,12 @@ StopReason drag_loop(Drag& d, const RunOptions& opt, std::string& failure, doubl
         auto s = d.probe->measure(*d.e, d.rec.chunks[chunk]);
         s.t = static_cast<double>(k) * d.ts.dt;
         d.rec.add(s);
-        if (d.fields && d.fields->due(d.rec.samples - 1))
-          d.fields->add(d.rec.samples - 1, d.e->particles(), observe::contact_forces(*d.e), d.probe->centre(*d.e),
-                        d.e->params().box_width);
+        if (d.fields && d.fields->due(d.rec.samples - 1)) {
+          const Vec2 centre = d.probe->centre(*d.e);
+          const double W = d.e->params().box_width;
+          const auto near = observe::cg_window(d.fields->grid, d.e->particles(), centre, W);
+          d.fields->add(d.rec.samples - 1, d.e->particles(), observe::contact_forces(*d.e, &near), centre, W);
+        }
         output_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
       if (target_reached(d, k)) {

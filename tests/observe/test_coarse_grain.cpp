@@ -45,6 +45,31 @@ TEST(CoarseGrain, KernelsIntegrateToOne) {
   }
 }
 
+// The accumulation's Gaussian is computed as the product of its x and y
+// factors (one exponential per row and column): it must be the kernel itself,
+// cut at 3 widths, at every grid point, for a grain anywhere (here off the
+// grid's points, near and across its edge).
+TEST(CoarseGrain, TheSpreadGaussianIsTheKernelAtEveryGridPoint) {
+  for (const Vec2 at : {Vec2{0.13, -0.37}, Vec2{-3.9, 2.2}, Vec2{5.1, 0.0}}) {
+    Particles ps;
+    ps.add({.x = at.x, .y = at.y, .radius = 0.5}, 1.0);
+    ps.reindex();
+    CgGrid g{-4, 4, -4, 4, 0.25, CgKernel::Gaussian, 0.8};
+    CgSums s(g.points());
+    cg_accumulate(g, ps, {}, {0, 0}, 0, s);
+    const auto f = cg_fields(s, g.points(), 0);
+    const double area = std::numbers::pi * 0.25;
+    int inside = 0;
+    for (std::size_t k = 0; k < g.points(); ++k) {
+      const Vec2 d = g.point(k) - at;
+      const double want = area * cg_kernel(g, dot(d, d));
+      EXPECT_NEAR(f.packing[k], want, 1e-14 * area) << k;
+      inside += want > 0;
+    }
+    EXPECT_GT(inside, 0);
+  }
+}
+
 TEST(CoarseGrain, APeriodicLatticeHasItsPackingFractionEverywhere) {
   // Unit spacing, radius 0.5: pi / 4. A Gaussian of width 1 averages the lattice's
   // periodicity away but for its cut at 3 widths (a step of e^{-4.5} of its peak,

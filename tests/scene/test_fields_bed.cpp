@@ -26,8 +26,8 @@ struct Rows {
   std::vector<double> y, syy, rho;
 };
 
-// Row means over x of sigma_yy and the density of a settled bed without intruder.
-Rows settled_bed_rows(double& surface) {
+// A settled bed without intruder (320 grains, W = 16) after one force pass, and its free surface.
+std::unique_ptr<engine::Engine> settled_bed(double& surface) {
   const fs::path cache = fs::temp_directory_path() / ("dragdem-fields-bed-" + std::to_string(getpid()));
   auto c = dragdem::testing::tiny_bed("fields");
   c.bed.width = 16;
@@ -43,9 +43,15 @@ Rows settled_bed_rows(double& surface) {
   surface = base.meta.at("surface_height").get<double>();
   auto e = run::engine_from(base, run::engine_params(c, base.dt, c.bed.width));
   e->step();  // the contact forces of a force pass of this engine
+  return e;
+}
+
+// Row means over x of sigma_yy and the density of a settled bed without intruder.
+Rows settled_bed_rows(double& surface) {
+  const auto e = settled_bed(surface);
   observe::CgGrid g{-8, 7.75, 0, surface, 0.25, observe::CgKernel::Gaussian, 1.0};
   observe::CgSums s(g.points());
-  observe::cg_accumulate(g, e->particles(), observe::contact_forces(*e), {8, 0}, c.bed.width, s);
+  observe::cg_accumulate(g, e->particles(), observe::contact_forces(*e), {8, 0}, e->params().box_width, s);
   const auto f = observe::cg_fields(s, g.points(), 0);
   Rows r;
   const auto nx = static_cast<std::size_t>(g.nx());
@@ -90,6 +96,26 @@ TEST(FieldsBed, TheStressOfABedAtRestBalancesItsWeightAndGrowsLinearlyWithDepth)
   }
   EXPECT_LT(sxy, 0) << "sigma_yy grows with depth";
   EXPECT_GT(sxy * sxy / (sxx * syy), 0.99) << "R^2 of sigma_yy against y";
+}
+
+// A run passes only the contacts near its grid (observe::cg_window): the
+// sums must be the same bits as with every contact, across the periodic edge too.
+TEST(FieldsBed, OnlyTheContactsNearTheGridAreNeededAndTheyGiveTheSameBits) {
+  double surface = 0;
+  const auto e = settled_bed(surface);
+  const double W = e->params().box_width;
+  for (const Vec2 centre : {Vec2{8, 6}, Vec2{0.5, 6}}) {  // the second grid reaches across x = 0
+    const observe::CgGrid g{-2, 2, -1, 1, 0.25, observe::CgKernel::Gaussian, 0.5};
+    const auto all = observe::contact_forces(*e);
+    const auto window = observe::cg_window(g, e->particles(), centre, W);
+    const auto near = observe::contact_forces(*e, &window);
+    EXPECT_LT(near.size(), all.size() / 2) << "a small grid needs few of the contacts";
+    EXPECT_GT(near.size(), 0u);
+    observe::CgSums a(g.points()), b(g.points());
+    observe::cg_accumulate(g, e->particles(), all, centre, W, a);
+    observe::cg_accumulate(g, e->particles(), near, centre, W, b);
+    EXPECT_EQ(a.values, b.values);
+  }
 }
 
 }  // namespace
