@@ -180,17 +180,44 @@ struct PrepareCommand {
   CLI::App* app = nullptr;
   Common opts;
   std::string out;
-  bool force = false;
+  bool force = false, shared = false, no_shared_pour = false;
 
   void add(CLI::App& parent) {
     app = parent.add_subcommand("prepare", "pour and settle a bed around the intruder and save it as a checkpoint");
     add_common(app, opts);
     app->add_option("-o,--output", out, "bed checkpoint to write (default: the bed cache, bed.cache)");
     app->add_flag("--force", force, "replace the file -o names if it exists (refused without it)");
+    auto* sh = app->add_flag("--shared", shared,
+                             "bed.placement = \"inserted\": prepare only the shared bed its beds are carved from "
+                             "(poured without an intruder), as bed-base-<key>.ckpt in the bed cache; when it is "
+                             "there already, nothing is done");
+    app->add_flag("--no-shared-pour", no_shared_pour,
+                  "bed.placement = \"inserted\": carve from the cached shared bed only, and fail naming it when "
+                  "it is missing instead of pouring it (what a Slurm carving task runs after the shared beds' job)")
+        ->excludes(sh);
+  }
+
+  // --shared: the shared bed goes where the carvings look for it, the cache, never to -o.
+  int act_shared(const config::Config& cfg) const {
+    if (!out.empty() || force)
+      throw Error(fmt::format("prepare --shared: {} given, but the shared bed goes into the bed cache (bed.cache), "
+                              "where its carvings look for it, never to a file of its own: give neither -o nor --force",
+                              out.empty() ? std::string("--force") : "-o " + out));
+    run::PrepareOptions po;
+    po.quiet = opts.quiet;
+    const auto state = run::prepare_shared_bed(cfg, po);
+    const auto file = run::base_bed_file(cfg).string();
+    if (state == run::SharedBedState::Cached)
+      fmt::print("the shared bed {} (base bed key {}) is in the cache already: nothing to do\n", file,
+                 run::base_bed_key(cfg));
+    else
+      fmt::print("shared bed written to {}\n", file);
+    return 0;
   }
 
   int act() const {
     const auto cfg = load(opts);
+    if (shared) return act_shared(cfg);
     fs::path file = out.empty() ? fs::path(cfg.bed.cache.empty() ? "." : cfg.bed.cache) /
                                       fmt::format("bed-{}.ckpt", run::bed_key(cfg))
                                 : fs::path(out);
@@ -200,6 +227,7 @@ struct PrepareCommand {
     run::PrepareOptions po;
     po.quiet = opts.quiet;
     po.pour_file = run::pour_file_of(file);
+    po.no_shared_pour = no_shared_pour;
     run::store_bed(run::prepare_bed(cfg, po), cfg, file);
     fmt::print("bed written to {}\n", file.string());
     return 0;

@@ -510,8 +510,7 @@ void configure_case(Case& c, toml::table t, Campaign& cp, const std::string& csr
   if (!c.config.bed.cache.empty() && c.config.bed.file.empty())
     c.bed_file = (fs::path(c.config.bed.cache) / fmt::format("bed-{}.ckpt", c.bed_key)).string();
   if (!c.bed_file.empty() && c.config.bed.placement == config::Placement::Inserted)
-    c.base_bed_file =
-        (fs::path(c.config.bed.cache) / fmt::format("bed-base-{}.ckpt", run::base_bed_key(c.config))).string();
+    c.base_bed_file = run::base_bed_file(c.config).string();
   if (cp.beds.empty() && !c.config.bed.cache.empty()) {
     cp.beds = c.config.bed.cache;
     cp.own_beds = own;

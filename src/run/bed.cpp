@@ -123,6 +123,10 @@ std::string base_bed_key(const config::Config& c) {
       c.time.contact_steps, c.time.impact_margin, c.time.gravity, c.output.sample_interval, c.time.skin) + damping_key(c));
 }
 
+fs::path base_bed_file(const config::Config& c) {
+  return fs::path(c.bed.cache) / fmt::format("bed-base-{}.ckpt", base_bed_key(c));
+}
+
 std::string bed_key(const config::Config& c) {
   if (c.bed.placement == config::Placement::Inserted) {
     // The shared bed's key and where and what was carved into it.
@@ -357,38 +361,61 @@ io::Checkpoint prepare_base_bed(const config::Config& base, const PrepareOptions
   return checkpoint_of(e, meta);
 }
 
+struct SharedBed {
+  io::Checkpoint bed;
+  SharedBedState state = SharedBedState::Cached;
+};
+
+std::string base_bed_problem(const io::Checkpoint& ck) {
+  return ck.meta.value("kind", "") == "base-bed" && ck.meta.contains("surface_height")
+             ? std::string()
+             : std::string("not a bed poured without an intruder");
+}
+
+// PrepareOptions::no_shared_pour: the cached shared bed, read without its
+// lock (nothing here pours it; an unusable one is left for its pour to set
+// aside), or Error naming it and what prepares it.
+io::Checkpoint cached_base_bed(const config::Config& c, const fs::path& file, bool quiet) {
+  if (!c.bed.cache.empty())
+    if (auto ck = read_cache_entry(file, "the cached shared bed", Unusable::Skip, base_bed_problem)) {
+      say(quiet, fmt::format("[prepare] the shared bed {} (cached)", file.string()));
+      return std::move(*ck);
+    }
+  throw Error(fmt::format("{}: the shared bed {} (base bed key {}) that bed key {} is carved from is missing or cannot "
+                          "be used, and this preparation may not pour it (--no-shared-pour): prepare it first with "
+                          "`dragdem prepare --shared {}` (on Slurm: the shared beds job, whose log is in "
+                          "<output>/slurm/logs)",
+                          c.source, file.string(), base_bed_key(c), bed_key(c), c.source));
+}
+
 // The shared bed of an inserted placement: from the cache, else poured (and
 // cached) under a lock, so that the beds carved at once from one shared bed
 // wait for one pour instead of each pouring it.
-io::Checkpoint obtain_base_bed(const config::Config& c, const PrepareOptions& opt) {
+SharedBed obtain_base_bed(const config::Config& c, const PrepareOptions& opt) {
   const auto base = base_config(c);
   const bool quiet = opt.quiet;
+  const fs::path file = base_bed_file(base);
+  if (opt.no_shared_pour) return {cached_base_bed(c, file, quiet), SharedBedState::Cached};
   PrepareOptions po;
   po.quiet = quiet;
   po.stop_at_step = opt.stop_at_step;
   if (c.bed.cache.empty()) {
     auto ck = prepare_base_bed(base, po);
-    require_settled(ck, base, fs::path(fmt::format("bed-base-{}.ckpt", base_bed_key(base))));
-    return ck;
+    require_settled(ck, base, file);
+    return {std::move(ck), SharedBedState::Poured};
   }
-  const fs::path file = fs::path(c.bed.cache) / fmt::format("bed-base-{}.ckpt", base_bed_key(base));
   io::require_writable_directory(file);
   io::FileLock lock(cache_lock_of(file), io::FileLock::Mode::Wait, {}, [&] {
     say(quiet, fmt::format("[prepare] waiting for the shared bed {}: another process is pouring it", file.string()));
   });
-  const auto problem = [](const io::Checkpoint& ck) {
-    return ck.meta.value("kind", "") == "base-bed" && ck.meta.contains("surface_height")
-               ? std::string()
-               : std::string("not a bed poured without an intruder");
-  };
-  if (auto ck = read_cache_entry(file, "the cached shared bed", Unusable::SetAside, problem)) {
+  if (auto ck = read_cache_entry(file, "the cached shared bed", Unusable::SetAside, base_bed_problem)) {
     say(quiet, fmt::format("[prepare] the shared bed {} (cached)", file.string()));
-    return std::move(*ck);
+    return {std::move(*ck), SharedBedState::Cached};
   }
   po.pour_file = pour_file_of(file);
   auto ck = prepare_base_bed(base, po);
   store_bed(ck, base, file);
-  return ck;
+  return {std::move(ck), SharedBedState::Poured};
 }
 
 // The base's contact histories, for the grains that stayed, under their new ids.
@@ -412,7 +439,7 @@ io::Checkpoint prepare_inserted_bed(const config::Config& c, const PrepareOption
   // Refused before the shared bed is poured: the place is checked against
   // the predicted surface first, then against the measured one.
   (void)scene::pour(bed_params(c), placement(c));
-  const auto base = obtain_base_bed(c, opt);
+  const auto base = obtain_base_bed(c, opt).bed;
   if (base.meta.value("kind", "") != "base-bed")
     throw Error(fmt::format("the shared bed for bed key {} is not a bed poured without an intruder", bed_key(c)));
   const double surface = base.meta.at("surface_height").get<double>();
@@ -461,6 +488,21 @@ io::Checkpoint prepare_bed(const config::Config& c, const PrepareOptions& opt) {
   install_stop_handlers();
   if (c.bed.placement == config::Placement::Inserted) return prepare_inserted_bed(c, opt);
   return prepare_poured_bed(c, opt);
+}
+
+SharedBedState prepare_shared_bed(const config::Config& c, const PrepareOptions& opt) {
+  if (c.bed.placement != config::Placement::Inserted)
+    throw Error(fmt::format("{}: bed.placement = \"poured\": only bed.placement = \"inserted\" carves its beds from a "
+                            "shared bed (bed-base-<key>.ckpt) that is prepared on its own; prepare this bed without "
+                            "--shared",
+                            c.source));
+  if (c.bed.cache.empty())
+    throw Error(fmt::format("{}: bed.cache = \"\": the shared bed bed-base-{}.ckpt is kept in the bed cache, where "
+                            "its carvings look for it; set bed.cache to a directory",
+                            c.source, base_bed_key(c)));
+  set_threads(c.run.threads);
+  install_stop_handlers();
+  return obtain_base_bed(c, opt).state;
 }
 
 void require_settled(const io::Checkpoint& bed, const config::Config& c, const fs::path& bed_file) {

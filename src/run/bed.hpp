@@ -33,8 +33,17 @@ std::string bed_key(const config::Config& c);
 // the bed's keys, none of the intruder's.
 std::string base_bed_key(const config::Config& c);
 
+// The cached file of that shared bed: <bed.cache>/bed-base-<key>.ckpt.
+std::filesystem::path base_bed_file(const config::Config& c);
+
 struct PrepareOptions {
   bool quiet = false;
+  // bed.placement = "inserted": carve only from a shared bed already in the
+  // cache, and fail naming it when it is missing instead of pouring it. What a
+  // Slurm carving task runs once the shared beds have had their own stage: a
+  // shared bed that stage could not pour is not then poured by one carving
+  // while the others wait on its lock, each holding a node.
+  bool no_shared_pour = false;
   // Where the pour is kept while it settles (every output.checkpoint_every
   // seconds, and when SIGINT / SIGTERM stop it) and continued from: a large
   // bed takes an hour, and a stopped sweep should not pour it again. Empty: nowhere.
@@ -46,6 +55,16 @@ struct PrepareOptions {
 // depth). Continues opt.pour_file when it exists; stopped, it writes it and
 // throws Interrupted. The bed is the same, bit for bit, however often it stopped.
 io::Checkpoint prepare_bed(const config::Config& c, const PrepareOptions& opt);
+// What prepare_shared_bed found.
+enum class SharedBedState {
+  Cached,  // in the cache already: nothing was poured
+  Poured,  // poured now and written to the cache
+};
+// `dragdem prepare --shared`: only the shared bed of an inserted placement,
+// poured (under its lock, continuing an interrupted pour) and cached as
+// base_bed_file(c) when the cache lacks it. Error naming the key when
+// bed.placement is not "inserted" or bed.cache is "" (where no carving would find it).
+SharedBedState prepare_shared_bed(const config::Config& c, const PrepareOptions& opt);
 // The pour checkpoint kept beside a bed file: bed-<key>.pour.ckpt.
 std::filesystem::path pour_file_of(const std::filesystem::path& bed_file);
 // Writes a prepared bed to `file` (after require_settled) and removes its pour checkpoint.

@@ -1,9 +1,10 @@
 // The Slurm side of campaigns without a Slurm: the job-array scripts
 // (`dragdem sweep --slurm`: a time limit per case from the cost model, one
 // task per case to submit, each bed once, --dry-run writes and submits
-// nothing), the choice of what to submit again, and the merge of the
-// tasks' result files into the database (each once, idempotent). The real
-// Slurm is exercised by tools/slurm-test (ctest: Tools.SlurmTest).
+// nothing), what `dragdem prepare --shared` refuses, the choice of what to
+// submit again, and the merge of the tasks' result files into the database
+// (each once, idempotent). The real Slurm is exercised by tools/slurm-test
+// (ctest: Tools.SlurmTest).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <stdlib.h>
@@ -16,6 +17,7 @@
 #include "../support/command.hpp"
 #include "../support/temp_dir.hpp"
 #include "../support/text.hpp"
+#include "../support/tiny_config.hpp"
 #include "campaign/campaign.hpp"
 #include "campaign/database.hpp"
 #include "campaign/records.hpp"
@@ -33,6 +35,7 @@ using namespace dragdem::campaign;
 using dragdem::testing::quote;
 using dragdem::testing::slurp;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace {
 
@@ -440,6 +443,42 @@ TEST_F(Slurm, StatusShowsAResultFilesErrorEscaped) {
   const std::string out = dragdem::testing::shell(quote(kCli.string()) + " sweep " + quote(f.string()) + " --status").output;
   EXPECT_THAT(out, HasSubstr("\\x1b[31mred\\x1b[0m and a bell \\x07")) << out;
   EXPECT_EQ(out.find('\x1b'), std::string::npos) << out;
+}
+
+// `prepare --shared` of a bed that has no shared bed, or to where no
+// carving would look for it, is refused before anything is written, naming
+// the file and the key; so is a carving that may not pour its missing shared bed.
+TEST_F(Slurm, PrepareSharedRefusesWhatHasNoSharedBedNamingTheKey) {
+  const auto cli = [&](const std::string& args) {
+    return dragdem::testing::shell(fmt::format("cd {} && {} {}", quote(dir.string()), quote(kCli.string()), args));
+  };
+  const auto write = [&](const std::string& name, const std::string& bed) {
+    std::string t = dragdem::testing::tiny_config("tiny");
+    t = std::regex_replace(t, std::regex("cache = \"\""), bed);
+    io::write_file_atomically(dir / name, t);
+  };
+  write("poured.toml", "cache = \"beds\"");
+  write("uncached.toml", "cache = \"\"\nplacement = \"inserted\"");
+  write("inserted.toml", "cache = \"beds\"\nplacement = \"inserted\"");
+  const auto poured = cli("prepare --shared poured.toml");
+  EXPECT_EQ(poured.code, 1) << poured;
+  EXPECT_THAT(poured.output, HasSubstr("poured.toml: bed.placement = \"poured\""));
+  const auto uncached = cli("prepare --shared uncached.toml");
+  EXPECT_EQ(uncached.code, 1) << uncached;
+  EXPECT_THAT(uncached.output, HasSubstr("uncached.toml: bed.cache = \"\""));
+  EXPECT_THAT(uncached.output, HasSubstr("bed-base-"));
+  const auto to_file = cli("prepare --shared inserted.toml -o base.ckpt");
+  EXPECT_EQ(to_file.code, 1) << to_file;
+  EXPECT_THAT(to_file.output, HasSubstr("-o base.ckpt given"));
+  const auto both = cli("prepare --shared --no-shared-pour inserted.toml");
+  EXPECT_EQ(both.code, 1) << both;
+  EXPECT_THAT(both.output, HasSubstr("--no-shared-pour"));
+  EXPECT_FALSE(fs::exists(dir / "beds")) << "a refused preparation wrote into the cache";
+  EXPECT_FALSE(fs::exists(dir / "base.ckpt"));
+  // Without a cached shared bed a carving that may not pour one names it.
+  const auto carve = cli("prepare --no-shared-pour uncached.toml");
+  EXPECT_EQ(carve.code, 1) << carve;
+  EXPECT_THAT(carve.output, HasSubstr("uncached.toml: the shared bed bed-base-"));
 }
 
 }  // namespace
