@@ -53,6 +53,10 @@ double bed_settle_time(const Case& c, const EstimateOptions& opt) {
 
 double bed_grain_steps(const Case& c, const EstimateOptions& opt) { return bed_steps(c, opt) * c.config.bed.grains; }
 
+double carve_grain_steps(const Case& c, const EstimateOptions& opt) {
+  return opt.carve_settle_time / pour_dt(c) * c.config.bed.grains;
+}
+
 std::vector<std::string> done_case_dirs(const std::filesystem::path& db) {
   std::vector<std::string> dirs;
   if (!std::filesystem::exists(db)) return dirs;
@@ -94,7 +98,7 @@ CampaignCost estimate(const Campaign& cp, const std::vector<std::string>& done_d
     const bool inserted = !c.base_bed_file.empty();
     if (inserted) {
       ++t.carvings;
-      t.bed_grain_steps += opt.carve_settle_time / pour_dt(c) * n;
+      t.bed_grain_steps += carve_grain_steps(c, opt);
     }
     // An inserted bed's shared bed is poured once, for all the beds carved from it.
     if (inserted && (fs::exists(c.base_bed_file) || !pours.insert(c.base_bed_file).second)) continue;

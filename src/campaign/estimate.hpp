@@ -49,6 +49,9 @@ double bed_settle_time(const Case& c, const EstimateOptions& opt);
 
 // The estimated grain-steps of pouring and settling the bed of a case.
 double bed_grain_steps(const Case& c, const EstimateOptions& opt);
+// ... and of carving it from its shared bed (bed.placement = "inserted"):
+// the settle of carve_settle_time, the shared bed's pour not included.
+double carve_grain_steps(const Case& c, const EstimateOptions& opt);
 
 // The directories of the cases a campaign database records as done ({} when
 // there is no database yet).
