@@ -116,28 +116,49 @@ void write_script(const ArrayJob& j) {
   ::chmod(j.script.c_str(), 0755);
 }
 
-// The bed configurations the beds job prepares (as the local sweep writes them).
+void write_bed_config(const fs::path& toml, const std::string& text) {
+  fs::create_directories(toml.parent_path());
+  io::write_file_atomically(toml, text);
+}
+
+// The bed configurations the beds job prepares (as the local sweep writes
+// them), and those of the shared beds job: a case's own configuration, of
+// which `prepare --shared` takes only the keys of the shared bed's key.
 void write_bed_configs(const Campaign& cp, const std::vector<std::size_t>& cases) {
   for (std::size_t i : cases) {
     const auto& c = cp.cases[i];
     if (c.bed_file.empty() || fs::exists(c.bed_file)) continue;
-    const fs::path toml = fs::path(c.bed_file).replace_extension(".toml");
-    fs::create_directories(toml.parent_path());
-    io::write_file_atomically(toml, fmt::format("# the bed of {} (campaign {}), prepared by a Slurm task\n{}",
-                                                case_label(c), cp.name, c.config_toml));
+    write_bed_config(bed_config_file(c.bed_file), fmt::format("# the bed of {} (campaign {}), prepared by a Slurm task\n{}",
+                                                              case_label(c), cp.name, c.config_toml));
+    if (needs_shared_pour(c))
+      write_bed_config(bed_config_file(c.base_bed_file),
+                       fmt::format("# the shared bed that the bed of {} is carved from (campaign {}), poured by a "
+                                   "Slurm task (dragdem prepare --shared)\n{}",
+                                   case_label(c), cp.name, c.config_toml));
   }
 }
 
-// Submits the plan (beds first, the cases after them) and records each task.
+// Submits a bed array after `dep` (none when ""); the dependency of what follows it.
+// afterany, not afterok: what follows runs even when a task of this one
+// failed, and fails at once naming what is missing (a carving its shared
+// bed, under --no-shared-pour; a case its bed, naming the bed's log), so
+// every case is recorded failed and submitting again retries it; afterok
+// would leave them pending in Slurm for ever, recorded nowhere.
+std::string submit_beds(const Campaign& cp, const ArrayJob& j, const std::string& dep, const std::string& what) {
+  const auto id = sbatch(j.script, dep);
+  if (!id)
+    throw Error(fmt::format("sbatch {} failed (its message is above); {}", j.script.string(),
+                            dep.empty() ? "nothing submitted" : "the job submitted before it stands; no case was submitted"));
+  fmt::print("[sweep] {}: submitted job {}: {} {}{} to prepare ({} each)\n", cp.name, *id, j.items.size(), what,
+             j.items.size() == 1 ? "" : "s", format_slurm_time(j.time_limit));
+  return "afterany:" + *id;
+}
+
+// Submits the plan (shared beds, beds, the cases, each after the one before) and records each task.
 int submit_plan(const Campaign& cp, const SlurmPlan& plan, Database& db, const std::map<std::string, Row>& rows) {
   std::string dep;
-  if (plan.beds) {
-    const auto id = sbatch(plan.beds->script, "");
-    if (!id) throw Error(fmt::format("sbatch {} failed (its message is above); nothing submitted", plan.beds->script.string()));
-    fmt::print("[sweep] {}: submitted job {}: {} bed{} to prepare ({} each)\n", cp.name, *id, plan.beds->items.size(),
-               plan.beds->items.size() == 1 ? "" : "s", format_slurm_time(plan.beds->time_limit));
-    dep = "afterany:" + *id;
-  }
+  if (plan.shared) dep = submit_beds(cp, *plan.shared, dep, "shared bed");
+  if (plan.beds) dep = submit_beds(cp, *plan.beds, dep, "bed");
   std::ofstream jobs(jobs_file(cp), std::ios::app);
   for (const auto& j : plan.cases) {
     const auto id = sbatch(j.script, dep);
@@ -276,6 +297,26 @@ std::optional<std::map<std::string, std::string>> slurm_states(const Campaign& c
   return states;
 }
 
+namespace {
+
+// The sbatch commands a submission would run, each after the one before.
+void print_dry_run(const Campaign& cp, const SlurmPlan& plan, std::size_t cases) {
+  if (plan.shared)
+    fmt::print("sbatch --parsable {}   # {} shared beds, {} each\n", plan.shared->script.string(),
+               plan.shared->items.size(), format_slurm_time(plan.shared->time_limit));
+  if (plan.beds)
+    fmt::print("sbatch --parsable {}{}   # {} beds\n", plan.shared ? "--dependency=afterany:<shared beds job> " : "",
+               plan.beds->script.string(), plan.beds->items.size());
+  for (const auto& j : plan.cases)
+    fmt::print("sbatch --parsable {}{}   # {} cases, {} each\n", plan.beds ? "--dependency=afterany:<beds job> " : "",
+               j.script.string(), j.items.size(), format_slurm_time(j.time_limit));
+  const std::size_t scripts = plan.cases.size() + (plan.beds ? 1 : 0) + (plan.shared ? 1 : 0);
+  fmt::print("[sweep] {}: --dry-run: {} case{} in {} script{} written, nothing submitted\n", cp.name, cases,
+             cases == 1 ? "" : "s", scripts, scripts == 1 ? "" : "s");
+}
+
+}  // namespace
+
 // A dry run changes nothing of the campaign's state (issue 34, defect 19):
 // it plans on a copy of the database (none when there is none yet), removed
 // when it ends, so "look first, then edit the campaign" stays possible.
@@ -330,17 +371,12 @@ int submit_slurm(const fs::path& campaign_file, const SlurmOptions& opt) {
   }
   fs::create_directories(slurm_dir(cp) / "logs");
   const auto plan = plan_slurm(cp, cases, opt, slurm_dir(cp), stamp_now());
+  if (plan.shared) write_script(*plan.shared);
   if (plan.beds) write_script(*plan.beds);
   for (const auto& j : plan.cases) write_script(j);
   write_bed_configs(cp, cases);
   if (opt.dry_run) {
-    if (plan.beds) fmt::print("sbatch --parsable {}   # {} beds\n", plan.beds->script.string(), plan.beds->items.size());
-    for (const auto& j : plan.cases)
-      fmt::print("sbatch --parsable {}{}   # {} cases, {} each\n", plan.beds ? "--dependency=afterany:<beds job> " : "",
-                 j.script.string(), j.items.size(), format_slurm_time(j.time_limit));
-    fmt::print("[sweep] {}: --dry-run: {} case{} in {} script{} written, nothing submitted\n", cp.name, cases.size(),
-               cases.size() == 1 ? "" : "s", plan.cases.size() + (plan.beds ? 1 : 0),
-               plan.cases.size() + (plan.beds ? 1 : 0) == 1 ? "" : "s");
+    print_dry_run(cp, plan, cases.size());
     return 0;
   }
   return submit_plan(cp, plan, *o.db, o.rows);

@@ -54,10 +54,25 @@ std::vector<std::string> extra_lines(const std::string& extra) {
   return lines;
 }
 
+// What the tasks of an array do, for the script's first comment and its ITEMS.
+struct KindText {
+  const char* tasks;
+  const char* items;
+};
+KindText kind_text(ArrayJob::Kind k) {
+  switch (k) {
+    case ArrayJob::Kind::SharedBeds: return {"shared beds to pour", "the shared beds' configurations"};
+    case ArrayJob::Kind::Beds: return {"beds to prepare", "the beds' configurations"};
+    case ArrayJob::Kind::Cases: return {"cases", "the case directories"};
+  }
+  return {"?", "?"};
+}
+
 std::string header(const Campaign& cp, const SlurmOptions& opt, const ArrayJob& job, int cpus, const std::string& tag) {
+  const KindText what = kind_text(job.kind);
   std::string h = "#!/bin/bash\n";
   h += fmt::format("# dragdem campaign {} ({}): {} {}, written by `dragdem sweep --slurm`.\n", cp.name,
-                   cp.file.string(), job.items.size(), job.kind == ArrayJob::Kind::Beds ? "beds to prepare" : "cases");
+                   cp.file.string(), job.items.size(), what.tasks);
   h += fmt::format("#SBATCH --job-name=dragdem-{}-{}\n", cp.name, tag);
   h += fmt::format("#SBATCH --array=0-{}\n", job.items.size() - 1);
   h += fmt::format("#SBATCH --time={}\n", format_slurm_time(job.time_limit));
@@ -75,15 +90,19 @@ std::string header(const Campaign& cp, const SlurmOptions& opt, const ArrayJob& 
   h += "set -u\n";
   h += fmt::format("DRAGDEM={}\n", shell_quote(opt.program.string()));
   h += fmt::format("CAMPAIGN={}\n", shell_quote(fs::absolute(cp.file).lexically_normal().string()));
-  h += job.kind == ArrayJob::Kind::Beds ? "ITEMS=(  # the beds' configurations, one per task\n"
-                                         : "ITEMS=(  # the case directories, one per task\n";
+  h += fmt::format("ITEMS=(  # {}, one per task\n", what.items);
   for (const auto& it : job.items) h += "  " + shell_quote(it) + "\n";
   h += ")\nITEM=${ITEMS[$SLURM_ARRAY_TASK_ID]}\n";
   return h;
 }
 
-std::string bed_body() {
-  return fmt::format("exec \"$DRAGDEM\" prepare \"$ITEM\" -j \"${{SLURM_CPUS_PER_TASK:-1}}\" --set {}\n", kPourProgress);
+// `flags`: "--shared " for a shared bed's task (it pours only the shared
+// bed); "--no-shared-pour " for a carving after the shared beds' array (it
+// fails rather than pour a shared bed that array could not, while the other
+// carvings of it wait on its lock, each holding a node); "" otherwise.
+std::string bed_body(const std::string& flags) {
+  return fmt::format("exec \"$DRAGDEM\" prepare {}\"$ITEM\" -j \"${{SLURM_CPUS_PER_TASK:-1}}\" --set {}\n", flags,
+                     kPourProgress);
 }
 
 // The task runs the case in the background so that the shell can take
@@ -188,34 +207,87 @@ int case_time_limit(const Case& c, const SlurmOptions& opt, int cpus) {
   return std::min(ladder_up(want), max_limit(opt));
 }
 
+fs::path bed_config_file(const std::string& bed_file) { return fs::path(bed_file).replace_extension(".toml"); }
+
+bool needs_shared_pour(const Case& c) {
+  return !c.bed_file.empty() && !fs::exists(c.bed_file) && !c.base_bed_file.empty() && !fs::exists(c.base_bed_file);
+}
+
+namespace {
+
+// A bed task's limit: generous, for the settling time of the estimate is a
+// fit that misses single beds by up to 2.2 times (docs/campaigns.md), and a
+// pour stopped at its limit is continued only when the campaign is submitted again.
+int bed_time_limit(double seconds, const SlurmOptions& opt) {
+  return std::min(max_limit(opt), ladder_up(std::max(3600.0, 4 * seconds * opt.margin + kStartupSeconds)));
+}
+
+double task_seconds(double grain_steps, const SlurmOptions& opt, int cpus) {
+  return grain_steps * opt.ns_per_grain_step * 1e-9 / cpus;
+}
+
+EstimateOptions estimate_options(const SlurmOptions& opt) {
+  EstimateOptions eo;
+  eo.ns_per_grain_step = opt.ns_per_grain_step;
+  return eo;
+}
+
+// The shared beds to pour: each once, its limit from the longest pour among them.
+std::optional<ArrayJob> plan_shared_beds(const Campaign& cp, const std::vector<std::size_t>& cases,
+                                         const SlurmOptions& opt, int cpus) {
+  ArrayJob j;
+  j.kind = ArrayJob::Kind::SharedBeds;
+  std::set<std::string> seen;
+  double longest = 0;
+  for (std::size_t i : cases) {
+    const auto& c = cp.cases[i];
+    if (!needs_shared_pour(c) || !seen.insert(c.base_bed_file).second) continue;
+    j.items.push_back(bed_config_file(c.base_bed_file).string());
+    longest = std::max(longest, task_seconds(bed_grain_steps(c, estimate_options(opt)), opt, cpus));
+  }
+  if (j.items.empty()) return std::nullopt;
+  j.time_limit = bed_time_limit(longest, opt);
+  return j;
+}
+
+// The beds to prepare: each missing one once, its limit from the longest
+// among them. After a shared beds' array (`after_shared`) a carving only
+// settles its carved bed, so costs a carving, not a pour.
+std::optional<ArrayJob> plan_beds(const Campaign& cp, const std::vector<std::size_t>& cases, const SlurmOptions& opt,
+                                  int cpus, bool after_shared) {
+  ArrayJob j;
+  j.kind = ArrayJob::Kind::Beds;
+  std::set<std::string> seen;
+  double longest = 0;
+  const auto eo = estimate_options(opt);
+  for (std::size_t i : cases) {
+    const auto& c = cp.cases[i];
+    if (c.bed_file.empty() || fs::exists(c.bed_file)) continue;
+    const fs::path toml = bed_config_file(c.bed_file);
+    if (!seen.insert(toml.string()).second) continue;
+    j.items.push_back(toml.string());
+    const bool carving = after_shared && !c.base_bed_file.empty();
+    longest = std::max(longest, task_seconds(carving ? carve_grain_steps(c, eo) : bed_grain_steps(c, eo), opt, cpus));
+  }
+  if (j.items.empty()) return std::nullopt;
+  j.time_limit = bed_time_limit(longest, opt);
+  return j;
+}
+
+}  // namespace
+
 SlurmPlan plan_slurm(const Campaign& cp, const std::vector<std::size_t>& cases, const SlurmOptions& opt,
                      const fs::path& dir, const std::string& stamp) {
   check_script_values(cp, opt);
   const int cpus = cpus_of(cp, opt);
   SlurmPlan plan;
-  // Beds: each missing one once, its limit from the longest pour among them.
-  std::set<std::string> beds;
-  ArrayJob bj;
-  bj.kind = ArrayJob::Kind::Beds;
-  double bed_s = 0;
-  EstimateOptions eo;
-  eo.ns_per_grain_step = opt.ns_per_grain_step;
-  for (std::size_t i : cases) {
-    const auto& c = cp.cases[i];
-    if (c.bed_file.empty() || fs::exists(c.bed_file)) continue;
-    const fs::path toml = fs::path(c.bed_file).replace_extension(".toml");
-    if (!beds.insert(toml.string()).second) continue;
-    bj.items.push_back(toml.string());
-    bed_s = std::max(bed_s, bed_grain_steps(c, eo) * opt.ns_per_grain_step * 1e-9 / cpus);
+  if ((plan.shared = plan_shared_beds(cp, cases, opt, cpus))) {
+    plan.shared->script = dir / fmt::format("{}-{}-shared-beds.sh", cp.name, stamp);
+    plan.shared->text = header(cp, opt, *plan.shared, cpus, "shared-beds") + bed_body("--shared ");
   }
-  if (!bj.items.empty()) {
-    // A generous limit: the settling time of the estimate is a fit that
-    // misses single beds by up to 2.2 times (docs/campaigns.md), and a pour
-    // stopped at its limit is continued only when the campaign is submitted again.
-    bj.time_limit = std::min(max_limit(opt), ladder_up(std::max(3600.0, 4 * bed_s * opt.margin + kStartupSeconds)));
-    bj.script = dir / fmt::format("{}-{}-beds.sh", cp.name, stamp);
-    bj.text = header(cp, opt, bj, cpus, "beds") + bed_body();
-    plan.beds = std::move(bj);
+  if ((plan.beds = plan_beds(cp, cases, opt, cpus, plan.shared.has_value()))) {
+    plan.beds->script = dir / fmt::format("{}-{}-beds.sh", cp.name, stamp);
+    plan.beds->text = header(cp, opt, *plan.beds, cpus, "beds") + bed_body(plan.shared ? "--no-shared-pour " : "");
   }
   // Cases, grouped by limit, the longest case first within each array.
   std::map<int, std::vector<std::size_t>> by_limit;

@@ -2,6 +2,9 @@
 // The Slurm job-array scripts of `dragdem sweep CAMPAIGN --slurm`: what to
 // submit, written as text, without running anything (slurm.cpp submits).
 //
+//  - with bed.placement = "inserted", when shared beds the cases' beds are
+//    carved from are missing: first an array that pours them (one task per
+//    shared bed, `dragdem prepare --shared`), so that no carving pours one;
 //  - one array that prepares the beds the cases lack (one task per bed);
 //  - the cases, one array task per case, grouped into arrays by time limit:
 //    each case's limit is its estimated run (grain-steps x ns per
@@ -36,7 +39,7 @@ inline constexpr int kStartupSeconds = 120;
 
 // One array job: its items (bed configurations or case directories), one per task.
 struct ArrayJob {
-  enum class Kind { Beds, Cases };
+  enum class Kind { SharedBeds, Beds, Cases };
   Kind kind = Kind::Cases;
   int time_limit = 0;  // seconds
   int warn = 0;        // seconds before the limit the warning signal comes
@@ -46,8 +49,10 @@ struct ArrayJob {
   std::string text;
 };
 
+// In the order they are submitted, each after the one before (afterany).
 struct SlurmPlan {
-  std::optional<ArrayJob> beds;  // absent when every bed is prepared
+  std::optional<ArrayJob> shared;  // absent when no shared bed that a bed to prepare is carved from is missing
+  std::optional<ArrayJob> beds;    // absent when every bed is prepared
   std::vector<ArrayJob> cases;   // shortest limit first
 };
 
@@ -71,10 +76,15 @@ double case_seconds(const Case& c, double ns_per_grain_step, int cpus);
 // The time limit a case's task asks for: the estimate with its margin, up the ladder, capped.
 int case_time_limit(const Case& c, const SlurmOptions& opt, int cpus);
 
+// The configuration a bed task prepares `bed_file` from: <name>.toml beside it.
+std::filesystem::path bed_config_file(const std::string& bed_file);
+// Whether the case's bed is to be carved from a shared bed that is missing too.
+bool needs_shared_pour(const Case& c);
+
 // The scripts for the given cases (indices into cp.cases), in `dir`
-// (named <campaign>-<stamp>-beds.sh, <campaign>-<stamp>-<limit>.sh). A
-// bed is listed once however many cases use it, and only if its file is
-// missing. Writes nothing.
+// (named <campaign>-<stamp>-shared-beds.sh, <campaign>-<stamp>-beds.sh,
+// <campaign>-<stamp>-cases-<limit>.sh). A bed (and a shared bed) is listed
+// once however many cases use it, and only if its file is missing. Writes nothing.
 SlurmPlan plan_slurm(const Campaign& cp, const std::vector<std::size_t>& cases, const SlurmOptions& opt,
                      const std::filesystem::path& dir, const std::string& stamp);
 

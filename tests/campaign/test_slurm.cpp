@@ -1,7 +1,8 @@
 // The Slurm side of campaigns without a Slurm: the job-array scripts
 // (`dragdem sweep --slurm`: a time limit per case from the cost model, one
-// task per case to submit, each bed once, --dry-run writes and submits
-// nothing), what `dragdem prepare --shared` refuses, the choice of what to
+// task per case to submit, each bed once, each missing shared bed of
+// inserted beds once in an array of its own before them, --dry-run writes
+// and submits nothing), `dragdem prepare --shared`, the choice of what to
 // submit again, and the merge of the tasks' result files into the database
 // (each once, idempotent). The real Slurm is exercised by tools/slurm-test
 // (ctest: Tools.SlurmTest).
@@ -12,6 +13,8 @@
 
 #include <filesystem>
 #include <regex>
+#include <set>
+#include <sstream>
 #include <string>
 
 #include "../support/command.hpp"
@@ -20,6 +23,7 @@
 #include "../support/tiny_config.hpp"
 #include "campaign/campaign.hpp"
 #include "campaign/database.hpp"
+#include "campaign/estimate.hpp"
 #include "campaign/records.hpp"
 #include "campaign/slurm.hpp"
 #include "campaign/slurm_script.hpp"
@@ -55,8 +59,25 @@ class Slurm : public ::testing::Test {
     return f;
   }
   Campaign smoke() { return load_campaign(smoke_file()); }
+  // The smoke campaign with bed.placement = "inserted" and frictions `mu`
+  // (a shared bed each); `base_extra` goes under [base].
+  fs::path inserted_file(const std::string& mu, const std::string& base_extra = "") {
+    std::string text = slurp(smoke_file());
+    text = std::regex_replace(text, std::regex(R"(\nmu = \[[^\]]*\])"), "\nmu = " + mu);
+    text = std::regex_replace(text, std::regex("\nintruder.travel = 6"),
+                              "\nintruder.travel = 6\nbed.placement = \"inserted\"\n" + base_extra);
+    const fs::path f = dir / "inserted.toml";
+    io::write_file_atomically(f, text);
+    return f;
+  }
   fs::path dir;
 };
+
+std::vector<std::size_t> all_cases(const Campaign& cp) {
+  std::vector<std::size_t> all(cp.cases.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  return all;
+}
 
 int count_of(const std::string& text, const std::string& what) {
   int n = 0;
@@ -443,6 +464,164 @@ TEST_F(Slurm, StatusShowsAResultFilesErrorEscaped) {
   const std::string out = dragdem::testing::shell(quote(kCli.string()) + " sweep " + quote(f.string()) + " --status").output;
   EXPECT_THAT(out, HasSubstr("\\x1b[31mred\\x1b[0m and a bell \\x07")) << out;
   EXPECT_EQ(out.find('\x1b'), std::string::npos) << out;
+}
+
+// bed.placement = "inserted" with shared beds missing: an array that pours
+// each shared bed once (prepare --shared), the carvings after it, which may
+// not pour one (--no-shared-pour) and so have a carving's limit, not a
+// pour's; the shared beds present, the two stages of before, as before.
+TEST_F(Slurm, MissingSharedBedsArePouredOnceEachInAnArrayBeforeTheCarvings) {
+  const auto cp = load_campaign(inserted_file("[0.1, 0.5]"));
+  ASSERT_EQ(cp.cases.size(), 8u);  // 2 shapes x 2 frictions x 2 velocities
+  std::set<std::string> bases, carved;
+  for (const auto& c : cp.cases) {
+    ASSERT_FALSE(c.base_bed_file.empty()) << c.dir;
+    bases.insert(c.base_bed_file);
+    carved.insert(c.bed_file);
+  }
+  ASSERT_EQ(bases.size(), 2u) << "one shared bed per friction";
+  ASSERT_EQ(carved.size(), 4u);
+  SlurmOptions opt;
+  opt.program = "/opt/dragdem";
+  // A speed at which the first case's pour is an hour, so the limits are above the one-hour floor.
+  EstimateOptions eo;
+  const auto& c0 = cp.cases.front();
+  opt.ns_per_grain_step = eo.ns_per_grain_step = 3600 / (bed_grain_steps(c0, eo) * 1e-9);
+  const double pour_s = 3600, carve_s = carve_grain_steps(c0, eo) * opt.ns_per_grain_step * 1e-9;
+  ASSERT_LT(carve_s, pour_s / 2);
+
+  const auto plan = plan_slurm(cp, all_cases(cp), opt, dir / "slurm", "T");
+  ASSERT_TRUE(plan.shared.has_value());
+  ASSERT_TRUE(plan.beds.has_value());
+  std::set<std::string> shared_items(plan.shared->items.begin(), plan.shared->items.end());
+  EXPECT_EQ(plan.shared->items.size(), 2u);
+  for (const auto& b : bases) EXPECT_EQ(shared_items.count(bed_config_file(b).string()), 1u) << b;
+  EXPECT_THAT(plan.shared->text, HasSubstr("#SBATCH --array=0-1\n"));
+  EXPECT_THAT(plan.shared->text, HasSubstr("prepare --shared \"$ITEM\""));
+  EXPECT_THAT(plan.shared->text, HasSubstr("2 shared beds to pour"));
+  EXPECT_THAT(plan.shared->text, Not(HasSubstr("--requeue")));
+  EXPECT_EQ(plan.shared->script, dir / "slurm" / "smoke-T-shared-beds.sh");
+  EXPECT_EQ(plan.beds->items.size(), 4u);
+  EXPECT_THAT(plan.beds->text, HasSubstr("prepare --no-shared-pour \"$ITEM\""));
+  EXPECT_GE(plan.shared->time_limit, 4 * opt.margin * pour_s);
+  EXPECT_GE(plan.beds->time_limit, 4 * opt.margin * carve_s);
+  EXPECT_LT(plan.beds->time_limit, plan.shared->time_limit) << "a carving was given a pour's time";
+  std::size_t tasks = 0;
+  for (const auto& j : plan.cases) tasks += j.items.size();
+  EXPECT_EQ(tasks, 8u);
+
+  // One shared bed there: only the other is poured; every carving is still to do.
+  fs::create_directories(fs::path(*bases.begin()).parent_path());
+  io::write_file_atomically(*bases.begin(), "present");
+  const auto one = plan_slurm(cp, all_cases(cp), opt, dir / "slurm", "T");
+  ASSERT_TRUE(one.shared.has_value());
+  EXPECT_EQ(one.shared->items, std::vector<std::string>{bed_config_file(*bases.rbegin()).string()});
+  ASSERT_TRUE(one.beds.has_value());
+  EXPECT_EQ(one.beds->items.size(), 4u);
+
+  // Both there: beds and cases only, the beds' script as it always was.
+  io::write_file_atomically(*bases.rbegin(), "present");
+  const auto none = plan_slurm(cp, all_cases(cp), opt, dir / "slurm", "T");
+  EXPECT_FALSE(none.shared.has_value());
+  ASSERT_TRUE(none.beds.has_value());
+  EXPECT_EQ(none.beds->items.size(), 4u);
+  EXPECT_THAT(none.beds->text, HasSubstr("prepare \"$ITEM\""));
+  EXPECT_THAT(none.beds->text, Not(HasSubstr("--no-shared-pour")));
+  EXPECT_GE(none.beds->time_limit, 4 * opt.margin * pour_s);
+}
+
+// A stand-in sbatch that records its arguments and answers job ids 101,
+// 102, ... as `sbatch --parsable` does, and a squeue that knows no job.
+fs::path fake_slurm(const fs::path& dir) {
+  const fs::path bin = dir / "bin";
+  fs::create_directories(bin);
+  io::write_file_atomically(bin / "sbatch", fmt::format("#!/bin/sh\nn=$(( $(cat {0}/count 2>/dev/null || echo 100) + 1 ))\n"
+                                                        "echo $n > {0}/count\necho \"$n $*\" >> {0}/calls\necho \"$n;c\"\n",
+                                                        quote(dir.string())));
+  io::write_file_atomically(bin / "squeue", "#!/bin/sh\nexit 0\n");
+  for (const char* tool : {"sbatch", "squeue"}) fs::permissions(bin / tool, fs::perms::owner_all);
+  return bin;
+}
+
+TEST_F(Slurm, SubmittingAnInsertedCampaignChainsSharedBedsThenCarvingsThenCases) {
+  const auto f = inserted_file("[0.1, 0.5]");
+  const fs::path bin = fake_slurm(dir);
+  const std::string sweep = fmt::format("PATH={}:$PATH {} sweep {} --slurm", quote(bin.string()), quote(kCli.string()),
+                                        quote(f.string()));
+  const auto dry = dragdem::testing::shell(sweep + " --dry-run");
+  ASSERT_EQ(dry.code, 0) << dry;
+  EXPECT_THAT(dry.output, HasSubstr("-shared-beds.sh   # 2 shared beds, "));
+  EXPECT_THAT(dry.output, HasSubstr("--dependency=afterany:<shared beds job> "));
+  EXPECT_THAT(dry.output, HasSubstr("-beds.sh   # 4 beds\n"));
+  EXPECT_THAT(dry.output, HasSubstr("--dependency=afterany:<beds job> "));
+  EXPECT_THAT(dry.output, HasSubstr("--dry-run: 8 cases in 3 scripts written, nothing submitted"));
+  EXPECT_FALSE(fs::exists(dir / "calls")) << slurp(dir / "calls");
+
+  const auto r = dragdem::testing::shell(sweep);
+  ASSERT_EQ(r.code, 0) << r;
+  EXPECT_THAT(r.output, HasSubstr("submitted job 101: 2 shared beds to prepare"));
+  EXPECT_THAT(r.output, HasSubstr("submitted job 102: 4 beds to prepare"));
+  const std::string calls = slurp(dir / "calls");
+  std::vector<std::string> lines;
+  std::istringstream in(calls);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 3u) << calls;  // every smoke-sized case has the 10-minute limit: one array
+  // (The stamp before "-beds" ends in a digit: the shared beds' script is not the beds'.)
+  EXPECT_THAT(lines[0], ::testing::MatchesRegex(R"(101 --parsable .*/smoke-[0-9T]*-shared-beds\.sh)"));
+  EXPECT_THAT(lines[1], ::testing::MatchesRegex(R"(102 --parsable --dependency=afterany:101 .*/smoke-[0-9T]*-beds\.sh)"));
+  EXPECT_THAT(lines[2], ::testing::MatchesRegex(R"(103 --parsable --dependency=afterany:102 .*-cases-10m\.sh)"));
+  // Only the cases' tasks are the campaign's jobs; each shared bed's configuration is written for its task.
+  const std::string jobs = slurp(dir / "out" / "slurm" / "jobs.tsv");
+  EXPECT_EQ(count_of(jobs, "103\t"), 8) << jobs;
+  EXPECT_EQ(count_of(jobs, "\n"), 8) << jobs;
+  const auto cp = load_campaign(f);
+  for (const auto& c : cp.cases) EXPECT_TRUE(fs::exists(bed_config_file(c.base_bed_file))) << c.base_bed_file;
+}
+
+// What the shared beds' task runs, with the beds cut short (a few seconds):
+// the carving may not pour (it fails naming the shared bed); prepare
+// --shared pours the shared bed the campaign expects, and a second time does
+// nothing; then the carving carves, and a new submission has no shared stage.
+TEST_F(Slurm, PrepareSharedPoursTheSharedBedOnceAndTheCarvingNeedsNoPour) {
+  const auto f = inserted_file("[0.1]", "bed.settle_max_time = 20\nbed.allow_unsettled = true\n");
+  const auto cp = load_campaign(f);
+  const Case& c = cp.cases.front();
+  const auto cli = [&](const std::string& args) {
+    return dragdem::testing::shell(fmt::format("{} {}", quote(kCli.string()), args));
+  };
+  const auto dry = cli(fmt::format("sweep {} --slurm --dry-run", quote(f.string())));
+  ASSERT_EQ(dry.code, 0) << dry;
+  EXPECT_THAT(dry.output, HasSubstr("# 1 shared beds"));
+  const fs::path carving = bed_config_file(c.bed_file), shared = bed_config_file(c.base_bed_file);
+  ASSERT_TRUE(fs::exists(carving) && fs::exists(shared)) << dry;
+
+  const auto refused = cli(fmt::format("prepare --no-shared-pour {} -q", quote(carving.string())));
+  EXPECT_EQ(refused.code, 1) << refused;
+  EXPECT_THAT(refused.output, HasSubstr(c.base_bed_file));
+  EXPECT_THAT(refused.output, HasSubstr("prepare --shared"));
+  EXPECT_FALSE(fs::exists(c.base_bed_file));
+  EXPECT_FALSE(fs::exists(c.bed_file));
+
+  const auto poured = cli(fmt::format("prepare --shared {} -q", quote(shared.string())));
+  ASSERT_EQ(poured.code, 0) << poured;
+  EXPECT_THAT(poured.output, HasSubstr("shared bed written to " + c.base_bed_file));
+  ASSERT_TRUE(fs::exists(c.base_bed_file));
+  EXPECT_FALSE(fs::exists(c.bed_file)) << "--shared carved a bed";
+  const std::string bytes = slurp(c.base_bed_file);
+  const auto again = cli(fmt::format("prepare --shared {}", quote(shared.string())));
+  EXPECT_EQ(again.code, 0) << again;
+  EXPECT_THAT(again.output, HasSubstr("is in the cache already: nothing to do"));
+  EXPECT_THAT(again.output, Not(HasSubstr("[prepare] pouring")));
+  EXPECT_EQ(slurp(c.base_bed_file), bytes);
+
+  const auto carved = cli(fmt::format("prepare --no-shared-pour {} -q", quote(carving.string())));
+  EXPECT_EQ(carved.code, 0) << carved;
+  EXPECT_TRUE(fs::exists(c.bed_file));
+  EXPECT_EQ(slurp(c.base_bed_file), bytes);
+  const auto next = cli(fmt::format("sweep {} --slurm --dry-run", quote(f.string())));
+  ASSERT_EQ(next.code, 0) << next;
+  EXPECT_THAT(next.output, Not(HasSubstr("shared beds")));
+  EXPECT_THAT(next.output, Not(HasSubstr("--dependency=afterany:<shared beds job>")));
 }
 
 // `prepare --shared` of a bed that has no shared bed, or to where no
