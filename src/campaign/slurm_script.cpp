@@ -251,8 +251,9 @@ std::optional<ArrayJob> plan_shared_beds(const Campaign& cp, const std::vector<s
 }
 
 // The beds to prepare: each missing one once, its limit from the longest
-// among them. After a shared beds' array (`after_shared`) a carving only
-// settles its carved bed, so costs a carving, not a pour.
+// among them. A carving whose shared bed is cached, or poured by the shared
+// beds' array before it (`after_shared`), only settles its carved bed, so
+// costs a carving, not a pour (about 2 h against 24 h at the paper's scale).
 std::optional<ArrayJob> plan_beds(const Campaign& cp, const std::vector<std::size_t>& cases, const SlurmOptions& opt,
                                   int cpus, bool after_shared) {
   ArrayJob j;
@@ -266,7 +267,7 @@ std::optional<ArrayJob> plan_beds(const Campaign& cp, const std::vector<std::siz
     const fs::path toml = bed_config_file(c.bed_file);
     if (!seen.insert(toml.string()).second) continue;
     j.items.push_back(toml.string());
-    const bool carving = after_shared && !c.base_bed_file.empty();
+    const bool carving = !c.base_bed_file.empty() && (after_shared || fs::exists(c.base_bed_file));
     longest = std::max(longest, task_seconds(carving ? carve_grain_steps(c, eo) : bed_grain_steps(c, eo), opt, cpus));
   }
   if (j.items.empty()) return std::nullopt;

@@ -519,7 +519,8 @@ TEST_F(Slurm, MissingSharedBedsArePouredOnceEachInAnArrayBeforeTheCarvings) {
   ASSERT_TRUE(one.beds.has_value());
   EXPECT_EQ(one.beds->items.size(), 4u);
 
-  // Both there: beds and cases only, the beds' script as it always was.
+  // Both there: beds and cases only, the beds' script as it always was, but a
+  // carving from a cached shared bed is given a carving's time, not a pour's.
   io::write_file_atomically(*bases.rbegin(), "present");
   const auto none = plan_slurm(cp, all_cases(cp), opt, dir / "slurm", "T");
   EXPECT_FALSE(none.shared.has_value());
@@ -527,7 +528,8 @@ TEST_F(Slurm, MissingSharedBedsArePouredOnceEachInAnArrayBeforeTheCarvings) {
   EXPECT_EQ(none.beds->items.size(), 4u);
   EXPECT_THAT(none.beds->text, HasSubstr("prepare \"$ITEM\""));
   EXPECT_THAT(none.beds->text, Not(HasSubstr("--no-shared-pour")));
-  EXPECT_GE(none.beds->time_limit, 4 * opt.margin * pour_s);
+  EXPECT_EQ(none.beds->time_limit, plan.beds->time_limit);
+  EXPECT_LT(none.beds->time_limit, plan.shared->time_limit);
 }
 
 // A stand-in sbatch that records its arguments and answers job ids 101,
