@@ -219,7 +219,8 @@ TEST(CampaignParse, SmokeExpandsIntoItsCases) {
 TEST(CampaignParse, EveryPresetIsValid) {
   for (const char* f : {"smoke.toml", "quick.toml", "paper.toml", "study.toml", "replicas.toml", "finite-size.toml",
                         "surface.toml", "study-wide.toml", "paper-box.toml", "settle-check.toml",
-                        "settle-check-deep.toml", "paper-scale-replicas.toml"}) {
+                        "settle-check-deep.toml", "paper-scale-replicas.toml",
+                        "paper-scale-undamped.toml"}) {
     SCOPED_TRACE(f);
     campaign::Campaign cp;
     ASSERT_NO_THROW(cp = campaign::load_campaign(kExamples / f));
