@@ -233,7 +233,13 @@ class PlacementCompare(unittest.TestCase):
         self.assertEqual(b["F_D_bed_verdict"], "beyond the scatter")
         self.assertEqual(c.get("F_D_places", ""), "")
         with open(os.path.join(self.out, "TABLE.md")) as f:
-            self.assertIn("## Against the scatter between places", f.read())
+            text = f.read()
+        self.assertIn("## Against the scatter between places", text)
+        # Pooled places' mean - poured: 0 at v = 2 and -600 / 3600 at v = 12, each weighted by
+        # 1 / (SD^2 / n + max(err, SD)^2): at v = 12 the poured error 18 beats the SD 8.2.
+        w2, w12 = 1 / (sd ** 2 / 4 + sd ** 2), 1 / (200.0 / 3 / 4 + 18.0 ** 2)
+        mean, err = -600.0 / 3600 * w12 / (w2 + w12), 3600 ** -1 * (w2 + w12) ** -0.5
+        self.assertIn(f"| F_D | {100 * mean:+.2f} % ± {100 * err:.2f} % |", text)
 
     def test_replicas_without_two_places_of_any_pair_are_refused(self):
         places = self.make_places([("S1", 2.0, [3600.0])])
