@@ -450,9 +450,11 @@ TEST_F(Cli, AnUnsettledBedIsRefusedUnlessAllowedAndRecordedWhenUsed) {
   EXPECT_EQ(r.code, 2) << r;
   EXPECT_THAT(r.output, HasSubstr("did not settle"));
   EXPECT_FALSE(fs::exists(work / "out"));
-  for (const auto& e : fs::directory_iterator(work / "beds"))  // the lock the pour held is no bed
-    if (e.path().extension() != ".lock")
+  for (const auto& e : fs::directory_iterator(work / "beds")) {  // the lock the pour held is no bed
+    if (e.path().extension() != ".lock") {
       EXPECT_NE(e.path().string().find(".unsettled.ckpt"), std::string::npos) << e.path();
+    }
+  }
   // Given explicitly, it runs with a warning, and the summary says so.
   const auto u = cli({"run", "c.toml", "--bed", "bed.unsettled.ckpt", "-o", "u"});
   ASSERT_EQ(u.code, 0) << u;
