@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <set>
+#include <sstream>
 
 #include "config/config.hpp"
 #include "core/clock.hpp"
@@ -90,10 +91,41 @@ std::optional<std::pair<std::string, json>> read_summary(const fs::path& dir, st
 
 std::map<std::string, Row> read_rows(Database& db) {
   std::map<std::string, Row> rows;
-  auto st = db.prepare("SELECT id, dir, status, case_spec FROM cases");
-  while (st.step()) rows[st.text(1)] = Row{st.integer(0), st.text(2), st.text(3)};
+  const bool events = db.has_table("events");
+  auto st = db.prepare(std::string("SELECT id, dir, status, case_spec, attempts, ") +
+                       (events ? "(SELECT count(*) FROM events WHERE case_id = cases.id AND event = 'submitted')"
+                               : "0") +
+                       " FROM cases");
+  while (st.step()) rows[st.text(1)] = Row{st.integer(0), st.text(2), st.text(3), st.integer(4), st.integer(5), {}};
   return rows;
 }
+
+namespace {
+
+// The spec's lines that are not in the other one.
+std::set<std::string> lines_not_in(const std::string& a, const std::string& b) {
+  std::set<std::string> la, lb, out;
+  for (auto* p : {&a, &b}) {
+    std::istringstream in(*p);
+    for (std::string line; std::getline(in, line);) (p == &a ? la : lb).insert(line);
+  }
+  for (const auto& l : la)
+    if (!lb.count(l)) out.insert(l);
+  return out;
+}
+
+// Only `fields.*` keys differ, and the case has never run nor been handed to Slurm.
+bool may_respecify(const Row& row, const Case& c, const Campaign& cp) {
+  if (row.status != to_string(CaseStatus::Pending) || row.attempts > 0 || row.submitted > 0 ||
+      fs::exists(cp.output / c.dir))
+    return false;
+  for (const auto* d : {&row.spec, &c.spec})
+    for (const auto& l : lines_not_in(*d, d == &row.spec ? c.spec : row.spec))
+      if (l.rfind("fields.", 0) != 0) return false;
+  return true;
+}
+
+}  // namespace
 
 // A resume may add cases (a new velocity, more replicas) but must not drop
 // any, nor change what one runs.
@@ -108,6 +140,10 @@ std::map<std::string, Row> check_compatible(const Campaign& cp) {
     in_file.insert(c.dir);
     auto it = rows.find(c.dir);
     if (it == rows.end() || it->second.spec == c.spec) continue;
+    if (may_respecify(it->second, c, cp)) {
+      it->second.new_spec = c.spec;
+      continue;
+    }
     throw Error(fmt::format(
         "{}: the campaign file no longer matches its database {}: case {} ({}) was set up differently: {}. Restore "
         "the campaign file, or give the changed campaign its own campaign.output",
@@ -148,8 +184,16 @@ int insert_cases(Database& db, const Campaign& cp, const std::map<std::string, R
     auto ins = db.prepare(
         "INSERT INTO cases(series, shape, mu, velocity, depth, replica, status, dir, case_spec, bed_key, cost) "
         "VALUES(?, ?, ?, ?, ?, ?, 'pending', ?, ?, ?, ?)");
+    auto respec = db.prepare("UPDATE cases SET case_spec = ? WHERE id = ?");
     for (const auto& c : cp.cases) {
-      if (existing.count(c.dir)) continue;
+      if (const auto it = existing.find(c.dir); it != existing.end()) {
+        if (it->second.new_spec.empty()) continue;
+        respec.reset();
+        respec.bind(1, it->second.new_spec).bind(2, it->second.id).run();
+        add_event(db, it->second.id, "respecified",
+                  "fields keys changed before the case started: " + spec_difference(it->second.spec, c.spec));
+        continue;
+      }
       ins.reset();
       ins.bind(1, c.series).bind(2, c.shape).bind(3, c.mu).bind(4, c.velocity).bind(5, c.depth).bind(6, c.replica);
       ins.bind(7, c.dir).bind(8, c.spec).bind(9, c.bed_key).bind(10, c.cost).run();

@@ -52,11 +52,16 @@ std::optional<std::pair<std::string, nlohmann::json>> read_summary(const std::fi
 struct Row {
   std::int64_t id = 0;
   std::string status, spec;  // status as the database writes it (messages quote it)
+  std::int64_t attempts = 0, submitted = 0;  // starts, and Slurm submissions (events)
+  std::string new_spec;  // set by check_compatible: observation keys changed before the case started
 };
 
 // The database's cases by directory ({} when there is no database or no
 // cases table yet). Throws, naming the file and the first difference, when
-// the campaign file's cases differ from the database's or lack some of them.
+// the campaign file's cases differ from the database's or lack some of them;
+// but a case that never started (pending, no attempt, never submitted, no
+// directory) may change its `fields.*` keys, which observe and change no
+// bit of the run: its row gets new_spec, which insert_cases records.
 std::map<std::string, Row> check_compatible(const Campaign& cp);
 
 // Creates the schema if needed, writes meta from the campaign and inserts

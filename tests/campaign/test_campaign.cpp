@@ -32,6 +32,8 @@
 
 #include "campaign/campaign.hpp"
 #include "campaign/case_lock.hpp"
+#include "campaign/database.hpp"
+#include "campaign/records.hpp"
 #include "campaign/reuse.hpp"
 #include "campaign/slurm_task.hpp"
 #include "campaign/sweep.hpp"
@@ -135,6 +137,47 @@ class TempDir : public ::testing::Test {
   fs::path db() const { return dir / "out" / "campaign.sqlite"; }
   fs::path dir;
 };
+
+// A case that never started may change the keys that only observe it
+// (fields.*: they change no bit of a run), so that a long campaign can give
+// the grids it has not reached coarse-grained fields; any other key, or a
+// case that started or was handed to Slurm, is refused as before.
+TEST_F(TempDir, ACaseThatNeverStartedMayChangeOnlyItsFieldsKeys) {
+  const auto first = campaign::load_campaign(smoke());
+  fs::create_directories(out());
+  {
+    campaign::Database d(db().string(), true);
+    ASSERT_EQ(campaign::insert_cases(d, first, {}), static_cast<int>(first.cases.size()));
+    d.exec("UPDATE cases SET attempts = 1 WHERE id = 1");  // the first case has started
+  }
+  const std::string fields = "intruder.travel = 6\nfields.every = 20\nfields.x_min = -5";
+  const auto with_fields = campaign::load_campaign(smoke("intruder.travel = 6", fields));
+  try {
+    (void)campaign::check_compatible(with_fields);
+    ADD_FAILURE() << "a started case changed its fields keys";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("was set up differently"));
+    EXPECT_THAT(e.what(), HasSubstr("fields.every"));
+  }
+  {
+    campaign::Database d(db().string(), false);
+    d.exec("UPDATE cases SET attempts = 0 WHERE id = 1");
+  }
+  auto rows = campaign::check_compatible(with_fields);
+  for (const auto& c : with_fields.cases) EXPECT_EQ(rows.at(c.dir).new_spec, c.spec) << c.dir;
+  {
+    campaign::Database d(db().string(), false);
+    EXPECT_EQ(campaign::insert_cases(d, with_fields, rows), 0) << "no case is new";
+    EXPECT_EQ(d.scalar("SELECT count(*) FROM cases WHERE case_spec LIKE '%fields.every = 20%'"),
+              static_cast<std::int64_t>(with_fields.cases.size()));
+    EXPECT_EQ(d.scalar("SELECT count(*) FROM events WHERE event = 'respecified'"),
+              static_cast<std::int64_t>(with_fields.cases.size()));
+  }
+  EXPECT_NO_THROW((void)campaign::check_compatible(with_fields)) << "the database now holds the new keys";
+  // Another key, even of a case that never started, is what it runs: refused.
+  const auto longer = campaign::load_campaign(smoke("intruder.travel = 6", "intruder.travel = 7\nfields.every = 20\nfields.x_min = -5"));
+  EXPECT_THROW((void)campaign::check_compatible(longer), Error);
+}
 
 // Every consistency rule a finished campaign must satisfy.
 void expect_complete(const fs::path& out, std::size_t cases) {
