@@ -241,27 +241,43 @@ std::string analysis_json(const Analysis& a) {
   return j.dump();
 }
 
-std::string spec_difference(const std::string& stored, const std::string& current) {
-  auto parse = [](const std::string& s) {
-    std::map<std::string, std::string> m;
-    std::istringstream in(s);
-    std::string line;
-    while (std::getline(in, line)) {
-      const auto eq = line.find(" = ");
-      if (eq != std::string::npos) m[line.substr(0, eq)] = line.substr(eq + 3);
-    }
-    return m;
-  };
-  const auto a = parse(stored), b = parse(current);
+namespace {
+
+std::map<std::string, std::string> spec_values(const std::string& s) {
+  std::map<std::string, std::string> m;
+  std::istringstream in(s);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto eq = line.find(" = ");
+    if (eq != std::string::npos) m[line.substr(0, eq)] = line.substr(eq + 3);
+  }
+  return m;
+}
+
+std::string value_in(const std::map<std::string, std::string>& m, const std::string& k) {
+  const auto it = m.find(k);
+  return it == m.end() ? "(not set)" : it->second;
+}
+
+}  // namespace
+
+std::vector<std::string> spec_differing_keys(const std::string& stored, const std::string& current) {
+  const auto a = spec_values(stored), b = spec_values(current);
   std::set<std::string> keys;
   for (const auto& [k, v] : a) keys.insert(k);
   for (const auto& [k, v] : b) keys.insert(k);
+  std::vector<std::string> out;
+  for (const auto& k : keys)
+    if (value_in(a, k) != value_in(b, k)) out.push_back(k);
+  return out;
+}
+
+std::string spec_difference(const std::string& stored, const std::string& current) {
+  const auto a = spec_values(stored), b = spec_values(current);
   std::string out;
-  for (const auto& k : keys) {
-    const auto ia = a.find(k), ib = b.find(k);
-    const std::string va = ia == a.end() ? "(not set)" : ia->second, vb = ib == b.end() ? "(not set)" : ib->second;
-    if (va != vb) out += fmt::format("{}{}: {} in the database, {} in the file", out.empty() ? "" : "; ", k, va, vb);
-  }
+  for (const auto& k : spec_differing_keys(stored, current))
+    out += fmt::format("{}{}: {} in the database, {} in the file", out.empty() ? "" : "; ", k, value_in(a, k),
+                       value_in(b, k));
   return out;
 }
 

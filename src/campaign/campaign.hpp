@@ -105,8 +105,9 @@ std::string analysis_json(const Analysis& a);
 // A short name of a case for messages: "velocity S1 mu=0.1 v=2 h=5 r0".
 std::string case_label(const Case& c);
 
-// The keys whose "section.key = value" lines differ between two specs, for
-// the message that refuses an incompatible resume.
+// The keys whose "section.key = value" lines differ between two specs, and
+// the same in words for the message that refuses an incompatible resume.
+std::vector<std::string> spec_differing_keys(const std::string& stored, const std::string& current);
 std::string spec_difference(const std::string& stored, const std::string& current);
 
 // Replicas of one case combined: the mean of the replica means, and its

@@ -10,7 +10,6 @@
 #include <algorithm>
 #include <chrono>
 #include <set>
-#include <sstream>
 
 #include "config/config.hpp"
 #include "core/clock.hpp"
@@ -102,27 +101,13 @@ std::map<std::string, Row> read_rows(Database& db) {
 
 namespace {
 
-// The spec's lines that are not in the other one.
-std::set<std::string> lines_not_in(const std::string& a, const std::string& b) {
-  std::set<std::string> la, lb, out;
-  for (auto* p : {&a, &b}) {
-    std::istringstream in(*p);
-    for (std::string line; std::getline(in, line);) (p == &a ? la : lb).insert(line);
-  }
-  for (const auto& l : la)
-    if (!lb.count(l)) out.insert(l);
-  return out;
-}
-
 // Only `fields.*` keys differ, and the case has never run nor been handed to Slurm.
 bool may_respecify(const Row& row, const Case& c, const Campaign& cp) {
   if (row.status != to_string(CaseStatus::Pending) || row.attempts > 0 || row.submitted > 0 ||
       fs::exists(cp.output / c.dir))
     return false;
-  for (const auto* d : {&row.spec, &c.spec})
-    for (const auto& l : lines_not_in(*d, d == &row.spec ? c.spec : row.spec))
-      if (l.rfind("fields.", 0) != 0) return false;
-  return true;
+  const auto keys = spec_differing_keys(row.spec, c.spec);
+  return std::all_of(keys.begin(), keys.end(), [](const std::string& k) { return k.rfind("fields.", 0) == 0; });
 }
 
 }  // namespace
